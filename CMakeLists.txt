@@ -1,0 +1,63 @@
+cmake_minimum_required(VERSION 3.20)
+project(tilth VERSION 0.1.0
+        DESCRIPTION "Header-only C++20 DEM contact mechanics for agricultural granular materials"
+        LANGUAGES CXX)
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+option(TILTH_BUILD_TESTS "Build the tilth unit and validation tests" ${PROJECT_IS_TOP_LEVEL})
+option(TILTH_BUILD_EXAMPLES "Build the tilth example programs" ${PROJECT_IS_TOP_LEVEL})
+option(TILTH_BUILD_BENCH "Build the tilth benchmark programs" ${PROJECT_IS_TOP_LEVEL})
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Boost 1.71 REQUIRED)
+
+# The library: headers only.
+add_library(tilth INTERFACE)
+add_library(tilth::tilth ALIAS tilth)
+target_include_directories(tilth INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(tilth INTERFACE cxx_std_20)
+target_link_libraries(tilth INTERFACE Eigen3::Eigen Boost::headers)
+
+install(TARGETS tilth EXPORT tilthTargets)
+install(DIRECTORY include/tilth DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT tilthTargets NAMESPACE tilth:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/tilth)
+configure_package_config_file(cmake/tilthConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/tilthConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/tilth)
+# Header-only: the version file must not pin an architecture.
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/tilthConfigVersion.cmake
+  COMPATIBILITY SameMajorVersion ARCH_INDEPENDENT)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/tilthConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/tilthConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/tilth)
+
+# Flags for this project's own programs and tests only (never exported).
+if(PROJECT_IS_TOP_LEVEL)
+  add_library(tilth_project_flags INTERFACE)
+  target_compile_options(tilth_project_flags INTERFACE -Wall -Wextra -Wpedantic)
+  set(TILTH_SANITIZE "" CACHE STRING "Sanitizers for tests and programs, e.g. address,undefined")
+  if(TILTH_SANITIZE)
+    target_compile_options(tilth_project_flags INTERFACE -fsanitize=${TILTH_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+    target_link_options(tilth_project_flags INTERFACE -fsanitize=${TILTH_SANITIZE})
+  endif()
+endif()
+
+if(TILTH_BUILD_EXAMPLES OR TILTH_BUILD_BENCH)
+  find_package(CLI11 REQUIRED)
+  find_package(nlohmann_json 3.9 REQUIRED)
+endif()
+
+if(TILTH_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+if(TILTH_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+if(TILTH_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,60 @@
+#pragma once
+// Shared driver of the engine benchmarks: runs one lattice benchmark and prints the figures,
+// ending with the one line that bench/compare_liggghts.sh reads.
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <string>
+
+#include "tilth/scenario/lattice_benchmark.hpp"
+
+namespace tilth::bench {
+
+/// Peak resident set size (VmHWM) in bytes, from /proc/self/status; 0 if unavailable.
+inline double peak_rss_bytes() {
+  std::ifstream status("/proc/self/status");
+  std::string key;
+  while (status >> key) {
+    if (key == "VmHWM:") {
+      double kib = 0;
+      status >> kib;
+      return kib * 1024.0;
+    }
+    status.ignore(1 << 12, '\n');
+  }
+  return 0.0;
+}
+
+inline int run_benchmark(int argc, char** argv, lattice_benchmark_setup::kind kind, int default_n,
+                         std::uint64_t default_steps, const char* name) {
+  CLI::App app{std::string("tilth-bench-") + name + ": the '" + name + "' engine benchmark (benchmark.md)"};
+  lattice_benchmark_setup setup;
+  setup.benchmark = kind;
+  setup.n = default_n;
+  std::uint64_t steps = default_steps;
+  int threads = 1;
+  app.add_option("--n", setup.n, "spheres per lattice edge, N = n^3");
+  app.add_option("--steps", steps, "time steps");
+  app.add_option("--threads", threads, "threads (this build: 1)");
+  CLI11_PARSE(app, argc, argv);
+  if (threads != 1) std::fprintf(stderr, "note: this build runs one thread; --threads %d ignored\n", threads);
+  try {
+    auto sim = make_lattice_benchmark(setup);
+    const double n = static_cast<double>(sim.particles().size());
+    sim.step();  // set-up (first neighbour build and forces) outside the timed loop
+    const auto start = std::chrono::steady_clock::now();
+    sim.run(steps - 1);
+    const double loop_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double rate = n * static_cast<double>(steps - 1) / loop_s;
+    std::printf("benchmark=%s N=%.0f steps=%llu threads=1\n", name, n, static_cast<unsigned long long>(steps));
+    std::printf("particle_steps_per_s=%.6e loop_s=%.4f coordination=%.4f rss_bytes_per_particle=%.1f\n", rate,
+                loop_s, sim.coordination_number(), peak_rss_bytes() / n);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "tilth-bench-%s: %s\n", name, e.what());
+    return 2;
+  }
+  return 0;
+}
+
+}  // namespace tilth::bench

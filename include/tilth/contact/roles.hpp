@@ -1,0 +1,34 @@
+#pragma once
+// Role tags by which contact_model composes its parts, and what parts hand to each other.
+#include "tilth/core/vec3.hpp"
+
+namespace tilth {
+
+namespace roles {
+struct normal {};
+struct tangential {};
+struct rolling {};
+}  // namespace roles
+
+/// What the normal part reports to the parts evaluated after it (values, no shared state).
+struct normal_result {
+  double force = 0.0;           ///< total normal force on i along n (elastic + damping), N
+  double elastic_force = 0.0;   ///< elastic (Hertz) part, N
+  double contact_radius = 0.0;  ///< a; Hertz: sqrt(R* delta). The Mindlin stiffness uses it.
+};
+
+/// Torques of a rolling-resistance part on i and on j.
+struct rolling_torques {
+  vec3 on_i = vec3::Zero();
+  vec3 on_j = vec3::Zero();
+};
+
+/// What a contact law returns for one contact.
+struct contact_response {
+  vec3 force_on_i;   ///< the force on j is its negative
+  vec3 torque_on_i;  ///< about the centre of i
+  vec3 torque_on_j;  ///< about the centre of j
+  double normal_force;
+};
+
+}  // namespace tilth

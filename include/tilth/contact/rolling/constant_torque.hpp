@@ -1,0 +1,40 @@
+#pragma once
+// EDEM "Standard" (type A) rolling friction, a constant directional torque (physics.md §2.1):
+//   tau_i = -mu_r F_n R_i w_i/|w_i|, applied to each sphere with its own lever arm
+//   (centre to contact point, R_i - delta/2) and its own angular velocity, not the relative
+//   one (LIGGGHTS cdt uses R* and w_i - w_j: about half the torque for equal spheres).
+// F_n is the elastic normal force (EDEM does not say; the elastic part cannot go negative).
+// Optional anti-reversal limiter (physics.md §2.5): |tau| <= I |w| / dt, so the torque alone
+// cannot reverse the spin within one step (damps the chatter of a sphere at rest). Off by
+// default for EDEM parity.
+#include <cmath>
+
+#include "tilth/contact/roles.hpp"
+#include "tilth/core/contact_kinematics.hpp"
+#include "tilth/material/pair_parameters.hpp"
+
+namespace tilth {
+
+struct constant_torque {
+  using role = roles::rolling;
+  struct history {};
+
+  bool anti_reversal_limiter = false;
+
+  rolling_torques operator()(const contact_kinematics& k, const pair_parameters& p,
+                             const normal_result& n, history&) const {
+    const double magnitude_per_lever = p.rolling_friction * std::max(n.elastic_force, 0.0);
+    return {torque(k.angular_velocity_i, magnitude_per_lever * k.lever_i, k.moment_of_inertia_i, k.time_step),
+            torque(k.angular_velocity_j, magnitude_per_lever * k.lever_j, k.moment_of_inertia_j, k.time_step)};
+  }
+
+ private:
+  [[nodiscard]] vec3 torque(const vec3& omega, double magnitude, double inertia, double dt) const {
+    const double spin = omega.norm();
+    if (!(spin > 0.0) || magnitude == 0.0) return vec3::Zero();
+    if (anti_reversal_limiter) magnitude = std::min(magnitude, inertia * spin / dt);
+    return (-magnitude / spin) * omega;
+  }
+};
+
+}  // namespace tilth

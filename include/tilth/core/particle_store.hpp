@@ -1,0 +1,74 @@
+#pragma once
+// Particle state in structure-of-arrays form: one contiguous array per quantity.
+//
+// Every entry is a sphere. A sphere that belongs to a rigid clump will carry the clump's
+// index in `body` (no_body for a free sphere); the clump issue adds the body store and its
+// integrator without changing this layout.
+#include <cstdint>
+#include <limits>
+#include <numbers>
+#include <vector>
+
+#include "tilth/core/parameter_checks.hpp"
+#include "tilth/core/vec3.hpp"
+
+namespace tilth {
+
+using material_id = std::uint16_t;
+using particle_index = std::uint32_t;
+inline constexpr std::uint32_t no_body = std::numeric_limits<std::uint32_t>::max();
+
+/// What a user gives to create a sphere; mass and inertia follow from radius and density.
+struct sphere_spec {
+  vec3 position = vec3::Zero();
+  double radius = 0.0;
+  material_id material = 0;
+  vec3 velocity = vec3::Zero();
+  vec3 angular_velocity = vec3::Zero();
+};
+
+class particle_store {
+ public:
+  std::vector<vec3> position;
+  std::vector<vec3> velocity;
+  std::vector<vec3> angular_velocity;
+  std::vector<vec3> force;   ///< contact and wall forces of the last evaluation (gravity excluded)
+  std::vector<vec3> torque;  ///< about the sphere centre
+  std::vector<double> radius;
+  std::vector<double> mass;
+  std::vector<double> moment_of_inertia;  ///< solid sphere: 2/5 m r^2
+  std::vector<material_id> material;
+  std::vector<std::uint32_t> id;    ///< stable identity, survives reordering
+  std::vector<std::uint32_t> body;  ///< owning clump, or no_body
+
+  [[nodiscard]] std::size_t size() const noexcept { return position.size(); }
+  [[nodiscard]] bool empty() const noexcept { return position.empty(); }
+
+  /// Appends a solid sphere of the given density; returns its index.
+  particle_index add_sphere(const sphere_spec& s, double density) {
+    check::positive("radius", s.radius);
+    check::positive("density", density);
+    check::finite("position", s.position);
+    check::finite("velocity", s.velocity);
+    check::finite("angular_velocity", s.angular_velocity);
+    const double m = density * 4.0 / 3.0 * std::numbers::pi * s.radius * s.radius * s.radius;
+    const auto index = static_cast<particle_index>(size());
+    position.push_back(s.position);
+    velocity.push_back(s.velocity);
+    angular_velocity.push_back(s.angular_velocity);
+    force.push_back(vec3::Zero());
+    torque.push_back(vec3::Zero());
+    radius.push_back(s.radius);
+    mass.push_back(m);
+    moment_of_inertia.push_back(0.4 * m * s.radius * s.radius);
+    material.push_back(s.material);
+    id.push_back(next_id_++);
+    body.push_back(no_body);
+    return index;
+  }
+
+ private:
+  std::uint32_t next_id_ = 0;
+};
+
+}  // namespace tilth

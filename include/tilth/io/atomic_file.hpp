@@ -1,0 +1,29 @@
+#pragma once
+// Output files are written whole: to a temporary beside the target, then renamed over it, so
+// a killed run never leaves a half-written file.
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+#include <string>
+#include <system_error>
+
+namespace tilth::io {
+
+template <class Writer>
+void write_file_atomically(const std::filesystem::path& path, Writer&& write) {
+  if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
+  std::filesystem::path temporary = path;
+  temporary += ".partial";
+  {
+    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
+    if (!out) throw std::runtime_error("cannot open '" + temporary.string() + "' for writing");
+    write(out);
+    out.flush();
+    if (!out) throw std::runtime_error("writing '" + temporary.string() + "' failed");
+  }
+  std::error_code error;
+  std::filesystem::rename(temporary, path, error);
+  if (error) throw std::runtime_error("cannot rename '" + temporary.string() + "' to '" + path.string() + "': " + error.message());
+}
+
+}  // namespace tilth::io

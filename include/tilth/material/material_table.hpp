@@ -1,0 +1,110 @@
+#pragma once
+// Materials and a symmetric material-pair table. Elastic pair constants come from physical
+// mixing (E*, G*); restitution, static and rolling friction come from table-wide defaults that
+// explicit per-pair values override (the study's Table 1 lists pair values explicitly).
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "tilth/core/errors.hpp"
+#include "tilth/core/particle_store.hpp"
+#include "tilth/material/material.hpp"
+#include "tilth/material/pair_parameters.hpp"
+
+namespace tilth {
+
+/// Coefficients of an interaction; a pair override may set any subset of them.
+struct interaction {
+  std::optional<double> restitution;
+  std::optional<double> static_friction;
+  std::optional<double> rolling_friction;
+};
+
+class material_table {
+ public:
+  material_table() = default;
+
+  material_id add(material m) {
+    if (materials_.size() >= 0xFFFF) throw parameter_error("material count", 0xFFFF, "< 65535");
+    if (!m.rigid()) {
+      check::positive(m.name + ".density", m.density);
+      check::positive(m.name + ".youngs_modulus", m.youngs_modulus);
+      check::in_open(m.name + ".poisson_ratio", m.poisson_ratio, -1.0, 0.5);
+    }
+    materials_.push_back(std::move(m));
+    // Re-index the existing overrides into the larger square.
+    std::vector<interaction> grown(materials_.size() * materials_.size());
+    const std::size_t old_n = materials_.size() - 1;
+    for (std::size_t a = 0; a < old_n; ++a)
+      for (std::size_t b = 0; b < old_n; ++b) grown[a * materials_.size() + b] = old_overrides(a, b, old_n);
+    overrides_ = std::move(grown);
+    return static_cast<material_id>(materials_.size() - 1);
+  }
+
+  /// Defaults for every pair without an explicit value.
+  void set_default_interaction(double restitution, double static_friction, double rolling_friction) {
+    default_ = interaction{validate_restitution(restitution), validate_friction("static_friction", static_friction),
+                           validate_friction("rolling_friction", rolling_friction)};
+  }
+
+  /// Explicit values for the pair (a, b) = (b, a); unset fields keep the defaults.
+  void set_pair(material_id a, material_id b, const interaction& values) {
+    require_id(a);
+    require_id(b);
+    interaction v = values;
+    if (v.restitution) validate_restitution(*v.restitution);
+    if (v.static_friction) validate_friction("static_friction", *v.static_friction);
+    if (v.rolling_friction) validate_friction("rolling_friction", *v.rolling_friction);
+    at(a, b) = v;
+    at(b, a) = v;
+  }
+
+  [[nodiscard]] std::size_t size() const noexcept { return materials_.size(); }
+  [[nodiscard]] const material& operator[](material_id m) const { return materials_.at(m); }
+
+  /// The resolved parameters of the pair (a, b).
+  [[nodiscard]] pair_parameters resolve(material_id a, material_id b) const {
+    require_id(a);
+    require_id(b);
+    const material& ma = materials_[a];
+    const material& mb = materials_[b];
+    if (ma.rigid() && mb.rigid())
+      throw parameter_error("material pair", ma.name + "-" + mb.name, "at most one rigid material");
+    const interaction& o = overrides_[a * size() + b];
+    pair_parameters p;
+    p.effective_youngs_modulus = 1.0 / (normal_compliance(ma) + normal_compliance(mb));
+    p.effective_shear_modulus = 1.0 / (shear_compliance(ma) + shear_compliance(mb));
+    p.restitution = o.restitution.value_or(*default_.restitution);
+    p.damping_factor = restitution_damping_factor(p.restitution);
+    p.static_friction = o.static_friction.value_or(*default_.static_friction);
+    p.rolling_friction = o.rolling_friction.value_or(*default_.rolling_friction);
+    return p;
+  }
+
+ private:
+  static double validate_restitution(double e) { return check::in_left_open("restitution", e, 0.0, 1.0); }
+  static double validate_friction(const char* name, double mu) { return check::non_negative(name, mu); }
+
+  // (1 - nu^2)/E and 2(2 - nu)(1 + nu)/E (physics.md §1.1); a rigid material contributes 0.
+  static double normal_compliance(const material& m) {
+    return m.rigid() ? 0.0 : (1.0 - m.poisson_ratio * m.poisson_ratio) / m.youngs_modulus;
+  }
+  static double shear_compliance(const material& m) {
+    return m.rigid() ? 0.0 : 2.0 * (2.0 - m.poisson_ratio) * (1.0 + m.poisson_ratio) / m.youngs_modulus;
+  }
+
+  void require_id(material_id m) const {
+    if (m >= materials_.size())
+      throw parameter_error("material id", m, "[0, " + std::to_string(materials_.size()) + ")");
+  }
+  interaction& at(material_id a, material_id b) { return overrides_[a * size() + b]; }
+  [[nodiscard]] interaction old_overrides(std::size_t a, std::size_t b, std::size_t old_n) const {
+    return old_n == 0 ? interaction{} : overrides_[a * old_n + b];
+  }
+
+  std::vector<material> materials_;
+  std::vector<interaction> overrides_;
+  interaction default_{0.5, 0.5, 0.0};
+};
+
+}  // namespace tilth

@@ -1,0 +1,34 @@
+#pragma once
+// The NeighbourSearch interface for a pair finder used without a Verlet skin: the list is
+// rebuilt at every call of update().
+//
+// NeighbourSearch concept, as the simulation sees it:
+//   bool update(const particle_store&, double margin)   rebuilds if needed; true if it did
+//   bool needs_rebuild(const particle_store&, double margin) const
+//   const pair_list& pairs() const                      pairs within R_i + R_j + margin (at least)
+//   const pair_list& previous_pairs() const             the list before the last rebuild
+#include <utility>
+
+#include "tilth/core/particle_store.hpp"
+#include "tilth/neighbour/pair_list.hpp"
+
+namespace tilth {
+
+template <class Finder>
+class rebuild_every_step {
+ public:
+  bool update(const particle_store& p, double margin) {
+    std::swap(current_, previous_);
+    Finder::find_pairs(p, margin, current_);
+    return true;
+  }
+  [[nodiscard]] bool needs_rebuild(const particle_store&, double) const noexcept { return true; }
+  [[nodiscard]] const pair_list& pairs() const noexcept { return current_; }
+  [[nodiscard]] const pair_list& previous_pairs() const noexcept { return previous_; }
+
+ private:
+  pair_list current_;
+  pair_list previous_;
+};
+
+}  // namespace tilth

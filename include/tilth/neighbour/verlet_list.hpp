@@ -1,0 +1,54 @@
+#pragma once
+// Verlet list: pairs found by Finder with a skin, reused until some sphere has moved more than
+// half the skin since the last build (then no pair can have closed the skin unseen).
+#include <algorithm>
+#include <utility>
+#include <vector>
+
+#include "tilth/core/parameter_checks.hpp"
+#include "tilth/core/particle_store.hpp"
+#include "tilth/neighbour/linked_cell.hpp"
+#include "tilth/neighbour/pair_list.hpp"
+
+namespace tilth {
+
+template <class Finder = linked_cell>
+class verlet_list {
+ public:
+  explicit verlet_list(double skin = 0.0) : skin_(check::non_negative("neighbour skin", skin)) {}
+
+  [[nodiscard]] bool needs_rebuild(const particle_store& p, double margin) const {
+    if (!built_ || p.size() != reference_.size() || margin != built_margin_) return true;
+    const double limit_squared = 0.25 * skin_ * skin_;
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if ((p.position[i] - reference_[i]).squaredNorm() > limit_squared) return true;
+    return false;
+  }
+
+  bool update(const particle_store& p, double margin) {
+    if (!needs_rebuild(p, margin)) return false;
+    std::swap(current_, previous_);
+    Finder::find_pairs(p, margin + skin_, current_);
+    reference_ = p.position;
+    built_margin_ = margin;
+    built_ = true;
+    ++builds_;
+    return true;
+  }
+
+  [[nodiscard]] const pair_list& pairs() const noexcept { return current_; }
+  [[nodiscard]] const pair_list& previous_pairs() const noexcept { return previous_; }
+  [[nodiscard]] double skin() const noexcept { return skin_; }
+  [[nodiscard]] std::uint64_t builds() const noexcept { return builds_; }
+
+ private:
+  double skin_;
+  bool built_ = false;
+  double built_margin_ = 0.0;
+  std::uint64_t builds_ = 0;
+  std::vector<vec3> reference_;
+  pair_list current_;
+  pair_list previous_;
+};
+
+}  // namespace tilth

@@ -1,0 +1,397 @@
+#pragma once
+// simulation<ContactLaw, BondModel, Integrator, NeighbourSearch>: the step loop.
+//
+// Each step: the integrator drifts the particles, the walls move, the neighbour search
+// updates its pair list (contact history follows the pairs across rebuilds), then the pair
+// loop and the wall loop evaluate the contact law, then the bond model adds its forces.
+// The engine computes contact geometry once (core/contact_kinematics.hpp); the law only
+// turns it into forces. Time step: refused above the stable limit unless overridden, and a
+// run that diverges stops with a stability_error.
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "tilth/bond/no_bonds.hpp"
+#include "tilth/core/contact_kinematics.hpp"
+#include "tilth/core/errors.hpp"
+#include "tilth/core/parameter_checks.hpp"
+#include "tilth/core/particle_store.hpp"
+#include "tilth/geometry/plane.hpp"
+#include "tilth/integrate/time_step.hpp"
+#include "tilth/integrate/velocity_verlet.hpp"
+#include "tilth/material/material_table.hpp"
+#include "tilth/neighbour/history_carry.hpp"
+#include "tilth/neighbour/linked_cell.hpp"
+#include "tilth/neighbour/verlet_list.hpp"
+
+namespace tilth {
+
+struct simulation_settings {
+  double time_step = 0.0;                     ///< s, fixed
+  vec3 gravity = vec3(0.0, 0.0, -9.81);       ///< m/s^2
+  vec3 domain_lower = vec3::Constant(-1.0);   ///< spheres must stay inside this box (m)
+  vec3 domain_upper = vec3::Constant(1.0);
+  /// Stable limit = min(rayleigh_fraction_limit * T_R, t_Hertz / hertz_steps_per_contact).
+  double rayleigh_fraction_limit = 0.4;       ///< EDEM's upper guideline (physics.md §6)
+  double hertz_steps_per_contact = 10.0;      ///< EDEM advises >= 6, better 10
+  bool allow_unstable_time_step = false;      ///< run even above the stable limit
+  /// Runaway check: a sphere moving more than this fraction of the smallest radius in one
+  /// step means the integration has lost the contact dynamics.
+  double runaway_displacement_fraction = 0.5;
+};
+
+/// Observer that does nothing; stop condition that never stops.
+struct null_observer {
+  template <class S>
+  void operator()(const S&) const noexcept {}
+};
+struct never_stop {
+  template <class S>
+  bool operator()(const S&) const noexcept { return false; }
+};
+
+template <class ContactLaw, class BondModel = no_bonds, class Integrator = velocity_verlet,
+          class NeighbourSearch = verlet_list<linked_cell>>
+class simulation {
+  static_assert(requires { typename ContactLaw::history_type; },
+                "ContactLaw needs a history_type (see contact/contact_model.hpp)");
+  static_assert(requires { Integrator::order; }, "Integrator needs a static `order`");
+
+ public:
+  using contact_law_type = ContactLaw;
+  using history_type = typename ContactLaw::history_type;
+
+  simulation(material_table materials, simulation_settings settings, ContactLaw law = {},
+             NeighbourSearch search = {}, BondModel bonds = {})
+      : materials_(std::move(materials)),
+        settings_(validated(settings)),
+        law_(std::move(law)),
+        search_(std::move(search)),
+        bonds_(std::move(bonds)) {
+    if (materials_.size() == 0) throw parameter_error("material count", 0.0, "[1, 65535]");
+    const std::size_t n = materials_.size();
+    pair_table_.resize(n * n);
+    for (std::size_t a = 0; a < n; ++a)
+      for (std::size_t b = 0; b < n; ++b) {
+        const bool both_rigid = materials_[static_cast<material_id>(a)].rigid() &&
+                                materials_[static_cast<material_id>(b)].rigid();
+        if (!both_rigid)
+          pair_table_[a * n + b] = materials_.resolve(static_cast<material_id>(a), static_cast<material_id>(b));
+      }
+  }
+
+  // ---- building the scene -------------------------------------------------------------
+
+  particle_index add_sphere(const sphere_spec& s) {
+    require_material(s.material, "sphere.material");
+    const material& m = materials_[s.material];
+    if (m.rigid()) throw parameter_error("sphere.material", m.name, "a material with a density and modulus");
+    check::finite("sphere.position", s.position);
+    if (!inside_domain(s.position))
+      throw parameter_error("sphere.position", vector_text(s.position), "inside the domain " + domain_text());
+    const particle_index i = particles_.add_sphere(s, m.density);
+    for (auto& h : wall_history_) h.emplace_back();
+    smallest_radius_ = std::min(smallest_radius_, s.radius);
+    largest_radius_ = std::max(largest_radius_, s.radius);
+    time_step_checked_ = false;
+    return i;
+  }
+
+  std::size_t add_wall(const plane& w) {
+    require_material(w.material, "wall.material");
+    walls_.push_back(w);
+    wall_history_.emplace_back(particles_.size());
+    wall_force_.push_back(vec3::Zero());
+    time_step_checked_ = false;
+    return walls_.size() - 1;
+  }
+
+  // ---- running ------------------------------------------------------------------------
+
+  /// One time step.
+  void step() {
+    if (!time_step_checked_) check_time_step();
+    if (!forces_current_) {
+      compute_forces();
+      forces_current_ = true;
+    }
+    const double max_speed_squared = Integrator::do_step(*this, settings_.time_step);
+    time_ += settings_.time_step;
+    ++step_count_;
+    check_runaway(max_speed_squared);
+  }
+
+  /// Runs up to `steps` steps; every `every` steps calls observe(sim) then stop(sim), and
+  /// stops early when stop returns true. Returns the number of steps taken.
+  template <class Observer = null_observer, class StopCondition = never_stop>
+  std::uint64_t run(std::uint64_t steps, Observer&& observe = {}, std::uint64_t every = 1,
+                    StopCondition&& stop = {}) {
+    if (every == 0) throw parameter_error("observe every", 0.0, "[1, inf) steps");
+    for (std::uint64_t s = 1; s <= steps; ++s) {
+      step();
+      if (s % every == 0) {
+        observe(std::as_const(*this));
+        if (stop(std::as_const(*this))) return s;
+      }
+    }
+    return steps;
+  }
+
+  // ---- what the integrator calls ------------------------------------------------------
+
+  particle_store& particles() noexcept { return particles_; }
+  [[nodiscard]] const particle_store& particles() const noexcept { return particles_; }
+  [[nodiscard]] vec3 gravity() const noexcept { return settings_.gravity; }
+
+  void advance_geometry(double dt) {
+    for (plane& w : walls_) w.point += dt * w.velocity;
+  }
+
+  /// Contact, wall and bond forces at the current positions (gravity is the integrator's).
+  void compute_forces() {
+    particle_store& p = particles_;
+    std::fill(p.force.begin(), p.force.end(), vec3::Zero());
+    std::fill(p.torque.begin(), p.torque.end(), vec3::Zero());
+    if (search_.update(p, interaction_margin())) {
+      check_domain();
+      carry_history(search_.previous_pairs(), pair_history_, search_.pairs(), carried_history_);
+      std::swap(pair_history_, carried_history_);
+    }
+    pair_contacts_ = 0;
+    wall_contacts_ = 0;
+    const double dt = settings_.time_step;
+    const std::size_t materials = materials_.size();
+
+    const pair_list& list = search_.pairs();
+    for (std::uint32_t i = 0; i < list.rows(); ++i) {
+      const vec3 xi = p.position[i];
+      const double ri = p.radius[i];
+      const std::size_t row_material = static_cast<std::size_t>(p.material[i]) * materials;
+      for (std::uint32_t k = list.row_start[i]; k < list.row_start[i + 1]; ++k) {
+        const std::uint32_t j = list.partner[k];
+        const vec3 d = xi - p.position[j];
+        const double distance_squared = d.squaredNorm();
+        const double rj = p.radius[j];
+        const pair_parameters& pp = pair_table_[row_material + p.material[j]];
+        const double reach = ri + rj + law_.interaction_range(pp, ri * rj / (ri + rj));
+        if (distance_squared >= reach * reach) {
+          pair_history_[k] = history_type{};
+          continue;
+        }
+        const double distance = std::sqrt(distance_squared);
+        const contact_kinematics kin = make_pair_kinematics(
+            d / distance, distance, ri, rj, p.mass[i], p.mass[j], p.moment_of_inertia[i],
+            p.moment_of_inertia[j], p.velocity[i], p.velocity[j], p.angular_velocity[i],
+            p.angular_velocity[j], dt);
+        const contact_response r = law_(kin, pp, pair_history_[k]);
+        p.force[i] += r.force_on_i;
+        p.force[j] -= r.force_on_i;
+        p.torque[i] += r.torque_on_i;
+        p.torque[j] += r.torque_on_j;
+        pair_contacts_ += kin.overlap > 0.0 ? 1 : 0;
+      }
+    }
+
+    for (std::size_t w = 0; w < walls_.size(); ++w) {
+      const plane& wall = walls_[w];
+      std::vector<history_type>& history = wall_history_[w];
+      vec3 wall_force = vec3::Zero();
+      for (std::size_t i = 0; i < p.size(); ++i) {
+        const double distance = wall.signed_distance(p.position[i]);
+        const pair_parameters& pp = pair_table_[p.material[i] * materials + wall.material];
+        const double ri = p.radius[i];
+        if (distance <= 0.0 || distance >= ri + law_.interaction_range(pp, ri)) {
+          history[i] = history_type{};
+          continue;
+        }
+        const contact_kinematics kin =
+            make_wall_kinematics(wall.normal, ri - distance, ri, p.mass[i], p.moment_of_inertia[i],
+                                 p.velocity[i], p.angular_velocity[i], wall.velocity, dt);
+        const contact_response r = law_(kin, pp, history[i]);
+        p.force[i] += r.force_on_i;
+        p.torque[i] += r.torque_on_i;
+        wall_force -= r.force_on_i;
+        wall_contacts_ += kin.overlap > 0.0 ? 1 : 0;
+      }
+      wall_force_[w] = wall_force;
+    }
+
+    bonds_.add_forces(*this);
+  }
+
+  // ---- observing ----------------------------------------------------------------------
+
+  [[nodiscard]] double time() const noexcept { return time_; }
+  [[nodiscard]] std::uint64_t step_count() const noexcept { return step_count_; }
+  [[nodiscard]] double time_step() const noexcept { return settings_.time_step; }
+  [[nodiscard]] const simulation_settings& settings() const noexcept { return settings_; }
+  [[nodiscard]] const material_table& materials() const noexcept { return materials_; }
+  [[nodiscard]] const std::vector<plane>& walls() const noexcept { return walls_; }
+  [[nodiscard]] const ContactLaw& contact_law() const noexcept { return law_; }
+  [[nodiscard]] const NeighbourSearch& neighbour_search() const noexcept { return search_; }
+  [[nodiscard]] const BondModel& bonds() const noexcept { return bonds_; }
+  BondModel& bonds() noexcept { return bonds_; }
+  [[nodiscard]] const pair_parameters& pair(material_id a, material_id b) const {
+    return pair_table_.at(static_cast<std::size_t>(a) * materials_.size() + b);
+  }
+  /// Force the spheres exert on wall w in the last force evaluation (N).
+  [[nodiscard]] const vec3& wall_force(std::size_t w) const { return wall_force_.at(w); }
+  /// Sphere-sphere contacts (overlap > 0) in the last force evaluation.
+  [[nodiscard]] std::size_t contact_count() const noexcept { return pair_contacts_; }
+  [[nodiscard]] std::size_t wall_contact_count() const noexcept { return wall_contacts_; }
+  /// Mean sphere-sphere contacts per sphere, 2 C / N (walls excluded, as LIGGGHTS contact/atom).
+  [[nodiscard]] double coordination_number() const noexcept {
+    return particles_.empty() ? 0.0 : 2.0 * static_cast<double>(pair_contacts_) / static_cast<double>(particles_.size());
+  }
+
+  [[nodiscard]] double kinetic_energy() const {
+    double e = 0.0;
+    for (std::size_t i = 0; i < particles_.size(); ++i)
+      e += 0.5 * particles_.mass[i] * particles_.velocity[i].squaredNorm() +
+           0.5 * particles_.moment_of_inertia[i] * particles_.angular_velocity[i].squaredNorm();
+    return e;
+  }
+
+  /// The stable time step for the current state: min(fraction T_R, t_H(v) / steps), with T_R
+  /// of the smallest sphere and t_H at twice the largest sphere speed plus the fastest wall.
+  [[nodiscard]] double stable_time_step() const {
+    const particle_store& p = particles_;
+    double rayleigh = std::numeric_limits<double>::infinity();
+    double max_speed = 0.0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const material& m = materials_[p.material[i]];
+      rayleigh = std::min(rayleigh, rayleigh_time_step(p.radius[i], m.density, m.shear_modulus(), m.poisson_ratio));
+      const double s = p.velocity[i].norm();
+      if (std::isfinite(s)) max_speed = std::max(max_speed, s);
+    }
+    double wall_speed = 0.0;
+    for (const plane& w : walls_) wall_speed = std::max(wall_speed, w.velocity.norm());
+    double stable = settings_.rayleigh_fraction_limit * rayleigh;
+    const double impact_speed = std::max(2.0 * max_speed, max_speed + wall_speed);
+    if (impact_speed > 0.0) {
+      for (std::size_t i = 0; i < p.size(); ++i) {
+        const material_id mi = p.material[i];
+        // A pair of this sphere with its twin, and this sphere against each wall.
+        double contact = hertz_contact_time(0.5 * p.mass[i], 0.5 * p.radius[i],
+                                            pair(mi, mi).effective_youngs_modulus, impact_speed);
+        for (const plane& w : walls_)
+          contact = std::min(contact, hertz_contact_time(p.mass[i], p.radius[i],
+                                                         pair(mi, w.material).effective_youngs_modulus, impact_speed));
+        stable = std::min(stable, contact / settings_.hertz_steps_per_contact);
+      }
+    }
+    return stable;
+  }
+
+ private:
+  static simulation_settings validated(simulation_settings s) {
+    check::positive("time_step", s.time_step);
+    check::finite("gravity", s.gravity);
+    check::finite("domain_lower", s.domain_lower);
+    check::finite("domain_upper", s.domain_upper);
+    for (int d = 0; d < 3; ++d)
+      if (!(s.domain_upper[d] > s.domain_lower[d]))
+        throw parameter_error("domain_upper - domain_lower", s.domain_upper[d] - s.domain_lower[d], "(0, inf) on every axis");
+    check::in_left_open("rayleigh_fraction_limit", s.rayleigh_fraction_limit, 0.0, 1.0);
+    check::positive("hertz_steps_per_contact", s.hertz_steps_per_contact);
+    check::in_left_open("runaway_displacement_fraction", s.runaway_displacement_fraction, 0.0, 10.0);
+    return s;
+  }
+
+  void require_material(material_id m, const char* what) const {
+    if (m >= materials_.size())
+      throw parameter_error(what, m, "[0, " + std::to_string(materials_.size()) + ")");
+  }
+
+  [[nodiscard]] double interaction_margin() const {
+    // The widest reach of the law over the material pairs, for the neighbour search.
+    double margin = 0.0;
+    for (const pair_parameters& pp : pair_table_)
+      margin = std::max(margin, law_.interaction_range(pp, largest_radius_ > 0 ? 0.5 * largest_radius_ : 0.0));
+    return margin;
+  }
+
+  void check_time_step() {
+    const double stable = stable_time_step();
+    if (settings_.time_step > stable && !settings_.allow_unstable_time_step) {
+      throw parameter_error("time_step", settings_.time_step,
+                            "(0, " + detail::format_number(stable) +
+                                "] s: the stable limit (min of " +
+                                detail::format_number(settings_.rayleigh_fraction_limit) +
+                                " x Rayleigh time and Hertz contact time / " +
+                                detail::format_number(settings_.hertz_steps_per_contact) +
+                                "); set allow_unstable_time_step to override");
+    }
+    time_step_checked_ = true;
+  }
+
+  void check_runaway(double max_speed_squared) {
+    const double limit = settings_.runaway_displacement_fraction * smallest_radius_ / settings_.time_step;
+    if (max_speed_squared <= limit * limit) return;
+    const particle_store& p = particles_;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const bool finite = p.position[i].allFinite() && p.velocity[i].allFinite() &&
+                          p.angular_velocity[i].allFinite();
+      const double speed = p.velocity[i].norm();
+      if (!finite || speed > limit) {
+        const std::string what = !finite
+            ? "sphere id " + std::to_string(p.id[i]) + " has a non-finite position or velocity"
+            : "sphere id " + std::to_string(p.id[i]) + " runs away at " + detail::format_number(speed) +
+                  " m/s (" + detail::format_number(speed * settings_.time_step / p.radius[i]) +
+                  " radii per step) at " + vector_text(p.position[i]);
+        throw stability_error(what, step_count_, stable_time_step());
+      }
+    }
+  }
+
+  void check_domain() const {
+    const particle_store& p = particles_;
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (!inside_domain(p.position[i]))
+        throw stability_error("sphere id " + std::to_string(p.id[i]) + " left the domain " + domain_text() +
+                                  " at " + vector_text(p.position[i]),
+                              step_count_, stable_time_step());
+  }
+
+  [[nodiscard]] bool inside_domain(const vec3& x) const {
+    return (x.array() >= settings_.domain_lower.array()).all() && (x.array() <= settings_.domain_upper.array()).all();
+  }
+  static std::string vector_text(const vec3& v) { return detail::format_vector(v); }
+  [[nodiscard]] std::string domain_text() const {
+    std::string text = "[";
+    text += vector_text(settings_.domain_lower);
+    text += ", ";
+    text += vector_text(settings_.domain_upper);
+    text += "]";
+    return text;
+  }
+
+  material_table materials_;
+  simulation_settings settings_;
+  ContactLaw law_;
+  NeighbourSearch search_;
+  BondModel bonds_;
+  std::vector<pair_parameters> pair_table_;  ///< materials x materials, row-major
+
+  particle_store particles_;
+  std::vector<plane> walls_;
+  std::vector<history_type> pair_history_;     ///< aligned with search_.pairs()
+  std::vector<history_type> carried_history_;  ///< scratch for the carry at rebuilds
+  std::vector<std::vector<history_type>> wall_history_;  ///< [wall][sphere]
+  std::vector<vec3> wall_force_;
+
+  double time_ = 0.0;
+  std::uint64_t step_count_ = 0;
+  std::size_t pair_contacts_ = 0;
+  std::size_t wall_contacts_ = 0;
+  double smallest_radius_ = std::numeric_limits<double>::infinity();
+  double largest_radius_ = 0.0;
+  bool time_step_checked_ = false;
+  bool forces_current_ = false;
+};
+
+}  // namespace tilth

@@ -1,0 +1,5 @@
+cmake_minimum_required(VERSION 3.20)
+project(tilth_consumer LANGUAGES CXX)
+find_package(tilth 0.1 REQUIRED)
+add_executable(consumer main.cpp)
+target_link_libraries(consumer PRIVATE tilth::tilth)

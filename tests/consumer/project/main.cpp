@@ -1,0 +1,17 @@
+// A host project: one sphere dropped on a plane through the installed headers.
+#include <cstdio>
+#include <tilth/contact/hertz_mindlin.hpp>
+#include <tilth/simulation.hpp>
+
+int main() {
+  tilth::material_table materials;
+  const auto grain = materials.add(tilth::material::from_youngs_modulus("grain", 2500, 1e7, 0.3));
+  tilth::simulation_settings settings;
+  settings.time_step = 1e-6;
+  tilth::simulation<tilth::hertz_mindlin> sim(materials, settings, {}, tilth::verlet_list<>(1e-4));
+  sim.add_wall(tilth::plane::through(tilth::vec3::Zero(), tilth::vec3::UnitZ(), grain));
+  sim.add_sphere({tilth::vec3(0, 0, 0.0011), 1e-3, grain});
+  sim.run(2000);
+  std::printf("height after 2 ms: %.6f m, wall contacts %zu\n", sim.particles().position[0].z(), sim.wall_contact_count());
+  return sim.particles().position[0].z() < 0.0011 ? 0 : 1;
+}
