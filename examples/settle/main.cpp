@@ -1,6 +1,7 @@
 // tilth-settle: N = n^3 spheres released from a lattice into a box and settled under gravity.
 // Defaults are the "settle" engine benchmark (../shared/reference/benchmark.md).
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -21,12 +22,17 @@ int main(int argc, char** argv) {
   std::uint64_t sample_every = 500;
   std::string out_dir = "settle-output";
   bool dense = false, quiet = false;
+  double rest_energy = 0.0;
+  std::uint64_t max_steps = 2000000;
   app.add_option("--n", setup.n, "spheres per lattice edge, N = n^3 (default 20)");
   app.add_option("--steps", steps, "time steps (default 30000)");
   app.add_option("--dt", setup.time_step, "time step, s (default 1e-6)");
   app.add_option("--seed", setup.seed, "seed of the initial velocities");
   app.add_option("--sample-every", sample_every, "steps between rows of the time series (default 500)");
   app.add_option("--out", out_dir, "output folder (default settle-output)");
+  app.add_option("--rest-energy", rest_energy,
+                 "after --steps, keep going until the mean kinetic energy per sphere is below this (J); 0 = off");
+  app.add_option("--max-steps", max_steps, "step limit with --rest-energy (default 2000000)");
   app.add_flag("--dense", dense, "start from the jammed lattice in a closed box (the 'dense' benchmark)");
   app.add_flag("--quiet", quiet, "no progress line");
   CLI11_PARSE(app, argc, argv);
@@ -47,14 +53,22 @@ int main(int argc, char** argv) {
       for (const auto& x : s.particles().position) z += x.z();
       series.push_back({s.time(), s.kinetic_energy(), s.coordination_number(), z / static_cast<double>(n), s.wall_contact_count()});
     };
-    tilth::io::progress_meter progress("settle", steps, !quiet);
+    const bool until_rest = rest_energy > 0.0;
+    const std::uint64_t limit = until_rest ? std::max(max_steps, steps) : steps;
+    tilth::io::progress_meter progress("settle", limit, !quiet);
     const auto start = std::chrono::steady_clock::now();
-    sim.run(steps, [&](const auto& s) {
+    const auto at_rest = [&](const auto& s) {
+      return until_rest && s.step_count() >= steps && s.kinetic_energy() < rest_energy * static_cast<double>(n);
+    };
+    steps = sim.run(limit, [&](const auto& s) {
       if (s.step_count() % sample_every == 0) sample(s);
       progress.update(s.step_count());
-    });
+    }, 1, [&](const auto& s) { return s.step_count() % sample_every == 0 && at_rest(s); });
     const double loop_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    progress.update(steps);
+    progress.update(limit);
+    if (until_rest)
+      std::printf("%s after %llu steps (%.4f s simulated)\n", at_rest(sim) ? "at rest" : "NOT at rest: step limit reached",
+                  static_cast<unsigned long long>(steps), sim.time());
 
     tilth::io::write_file_atomically(out / "settle_series.csv", [&](std::ostream& f) {
       f.precision(10);
