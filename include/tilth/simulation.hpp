@@ -184,7 +184,7 @@ class simulation {
         }
         const double distance = std::sqrt(distance_squared);
         const contact_kinematics kin = make_pair_kinematics(
-            d / distance, distance, ri, rj, p.mass[i], p.mass[j], p.moment_of_inertia[i],
+            d * (1.0 / distance), distance, ri, rj, p.mass[i], p.mass[j], p.moment_of_inertia[i],
             p.moment_of_inertia[j], p.velocity[i], p.velocity[j], p.angular_velocity[i],
             p.angular_velocity[j], dt);
         const contact_response r = law_(kin, pp, pair_history_[k]);

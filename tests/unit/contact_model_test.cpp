@@ -13,14 +13,7 @@ tilth::contact_kinematics sliding_contact() {
 }
 
 tilth::pair_parameters parameters() {
-  tilth::pair_parameters p;
-  p.effective_youngs_modulus = 1e7;
-  p.effective_shear_modulus = 4e6;
-  p.restitution = 0.5;
-  p.damping_factor = tilth::restitution_damping_factor(0.5);
-  p.static_friction = 0.4;
-  p.rolling_friction = 0.1;
-  return p;
+  return tilth::make_pair_parameters(1e7, 4e6, 0.5, 0.4, 0.1);
 }
 
 }  // namespace
@@ -73,7 +66,7 @@ TEST_CASE("Mindlin: sliding force sits on the Coulomb cap - the cap load is sele
   tilth::mindlin::history h;
   const auto k = sliding_contact();
   const auto p = parameters();
-  const tilth::normal_result n{2.0, 1.5, std::sqrt(1e-3 * 1e-5)};
+  const tilth::normal_result n{2.0, 1.5, std::sqrt(1e-3 * 1e-5), 0.0};
   tilth::vec3 f;
   for (int step = 0; step < 2000; ++step) f = t(k, p, n, h);  // long enough to reach gross sliding
   CHECK(f.norm() == doctest::Approx(0.4 * 1.5));
@@ -88,7 +81,7 @@ TEST_CASE("Mindlin history: projection removes the normal part - rescaling keeps
   tilth::mindlin t;
   auto k = sliding_contact();
   k.tangential_velocity = tilth::vec3::Zero();
-  const tilth::normal_result n{10.0, 10.0, std::sqrt(1e-8)};
+  const tilth::normal_result n{10.0, 10.0, std::sqrt(1e-8), 0.0};
   const auto p = parameters();
   tilth::mindlin::history h;
   h.displacement = tilth::vec3(3e-7, 0, 4e-7);
@@ -104,7 +97,7 @@ TEST_CASE("type A rolling torque: -mu_r F_n R_i w_i/|w_i| on each sphere, zero w
   tilth::constant_torque r;
   tilth::constant_torque::history none;
   auto k = sliding_contact();
-  const tilth::normal_result n{2.0, 1.5, 1e-4};
+  const tilth::normal_result n{2.0, 1.5, 1e-4, 0.0};
   const auto t = r(k, parameters(), n, none);
   CHECK(t.on_i.isApprox(tilth::vec3(0, -0.1 * 1.5 * k.lever_i, 0)));
   CHECK(t.on_j.norm() == 0.0);

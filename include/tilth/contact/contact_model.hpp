@@ -15,6 +15,7 @@
 
 #include "tilth/contact/none.hpp"
 #include "tilth/contact/roles.hpp"
+#include "tilth/core/inline.hpp"
 
 namespace tilth {
 
@@ -67,11 +68,11 @@ class contact_model {
     ((assign(parts)), ...);
   }
 
-  [[nodiscard]] double interaction_range(const pair_parameters& p, double effective_radius) const {
+  [[nodiscard]] TILTH_INLINE double interaction_range(const pair_parameters& p, double effective_radius) const {
     return normal_.interaction_range(p, effective_radius);
   }
 
-  contact_response operator()(const contact_kinematics& k, const pair_parameters& p, history_type& h) const {
+  TILTH_INLINE contact_response operator()(const contact_kinematics& k, const pair_parameters& p, history_type& h) const {
     const normal_result n = normal_(k, p, h.normal);
     const vec3 tangential_force = tangential_(k, p, n, h.tangential);
     const rolling_torques rolling = rolling_(k, p, n, h.rolling);

@@ -15,6 +15,7 @@ struct normal_result {
   double force = 0.0;           ///< total normal force on i along n (elastic + damping), N
   double elastic_force = 0.0;   ///< elastic (Hertz) part, N
   double contact_radius = 0.0;  ///< a; Hertz: sqrt(R* delta). The Mindlin stiffness uses it.
+  double damping_root = 0.0;    ///< sqrt(a m*): dashpot = per-pair constant x this
 };
 
 /// Torques of a rolling-resistance part on i and on j.

@@ -1,6 +1,7 @@
 #pragma once
 // Contact geometry computed once by the engine and read by every contact law (physics.md §0).
 // Laws never compute geometry themselves.
+#include "tilth/core/inline.hpp"
 #include "tilth/core/vec3.hpp"
 
 namespace tilth {
@@ -23,7 +24,7 @@ struct contact_kinematics {
 
 /// Sphere-sphere kinematics, given the centre distance already computed by the pair loop.
 /// v_t,c = v_t + n x (c_i w_i + c_j w_j) (physics.md §0).
-inline contact_kinematics make_pair_kinematics(const vec3& normal, double distance, double radius_i,
+TILTH_INLINE contact_kinematics make_pair_kinematics(const vec3& normal, double distance, double radius_i,
                                                double radius_j, double mass_i, double mass_j,
                                                double inertia_i, double inertia_j,
                                                const vec3& velocity_i, const vec3& velocity_j,
@@ -49,7 +50,7 @@ inline contact_kinematics make_pair_kinematics(const vec3& normal, double distan
 
 /// Sphere-wall kinematics: the wall is body j with R_j, m_j -> infinity (R* = R_i, m* = m_i).
 /// `wall_velocity` is the wall's velocity at the contact point.
-inline contact_kinematics make_wall_kinematics(const vec3& normal, double overlap, double radius,
+TILTH_INLINE contact_kinematics make_wall_kinematics(const vec3& normal, double overlap, double radius,
                                                double mass, double inertia, const vec3& velocity,
                                                const vec3& omega, const vec3& wall_velocity,
                                                double dt) {

@@ -71,14 +71,11 @@ class material_table {
     if (ma.rigid() && mb.rigid())
       throw parameter_error("material pair", ma.name + "-" + mb.name, "at most one rigid material");
     const interaction& o = overrides_[a * size() + b];
-    pair_parameters p;
-    p.effective_youngs_modulus = 1.0 / (normal_compliance(ma) + normal_compliance(mb));
-    p.effective_shear_modulus = 1.0 / (shear_compliance(ma) + shear_compliance(mb));
-    p.restitution = o.restitution.value_or(*default_.restitution);
-    p.damping_factor = restitution_damping_factor(p.restitution);
-    p.static_friction = o.static_friction.value_or(*default_.static_friction);
-    p.rolling_friction = o.rolling_friction.value_or(*default_.rolling_friction);
-    return p;
+    return make_pair_parameters(1.0 / (normal_compliance(ma) + normal_compliance(mb)),
+                                1.0 / (shear_compliance(ma) + shear_compliance(mb)),
+                                o.restitution.value_or(*default_.restitution),
+                                o.static_friction.value_or(*default_.static_friction),
+                                o.rolling_friction.value_or(*default_.rolling_friction));
   }
 
  private:

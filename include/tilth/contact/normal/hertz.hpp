@@ -9,6 +9,7 @@
 #include <cmath>
 
 #include "tilth/contact/roles.hpp"
+#include "tilth/core/inline.hpp"
 #include "tilth/core/contact_kinematics.hpp"
 #include "tilth/material/pair_parameters.hpp"
 
@@ -26,14 +27,15 @@ struct hertz {
     return 0.0;
   }
 
-  normal_result operator()(const contact_kinematics& k, const pair_parameters& p, history&) const {
+  TILTH_INLINE normal_result operator()(const contact_kinematics& k, const pair_parameters& p, history&) const {
     const double contact_radius = std::sqrt(k.effective_radius * k.overlap);
-    const double stiffness = 2.0 * p.effective_youngs_modulus * contact_radius;
-    const double elastic = (2.0 / 3.0) * stiffness * k.overlap;
-    const double damping = -p.damping_factor * std::sqrt(stiffness * k.effective_mass) * k.normal_velocity;
+    const double elastic = (4.0 / 3.0) * p.effective_youngs_modulus * contact_radius * k.overlap;
+    // -2 sqrt(5/6) beta sqrt(S_n m*) v_n with sqrt(S_n m*) = sqrt(2 E*) sqrt(a m*).
+    const double damping_root = std::sqrt(contact_radius * k.effective_mass);
+    const double damping = -p.normal_damping_per_root * damping_root * k.normal_velocity;
     double total = elastic + damping;
     if (damping_tension == tension::clamped) total = std::max(total, 0.0);
-    return {total, elastic, contact_radius};
+    return {total, elastic, contact_radius, damping_root};
   }
 };
 

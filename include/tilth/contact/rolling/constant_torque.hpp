@@ -10,6 +10,7 @@
 #include <cmath>
 
 #include "tilth/contact/roles.hpp"
+#include "tilth/core/inline.hpp"
 #include "tilth/core/contact_kinematics.hpp"
 #include "tilth/material/pair_parameters.hpp"
 
@@ -21,17 +22,18 @@ struct constant_torque {
 
   bool anti_reversal_limiter = false;
 
-  rolling_torques operator()(const contact_kinematics& k, const pair_parameters& p,
-                             const normal_result& n, history&) const {
+  TILTH_INLINE rolling_torques operator()(const contact_kinematics& k, const pair_parameters& p,
+                                          const normal_result& n, history&) const {
     const double magnitude_per_lever = p.rolling_friction * std::max(n.elastic_force, 0.0);
     return {torque(k.angular_velocity_i, magnitude_per_lever * k.lever_i, k.moment_of_inertia_i, k.time_step),
             torque(k.angular_velocity_j, magnitude_per_lever * k.lever_j, k.moment_of_inertia_j, k.time_step)};
   }
 
  private:
-  [[nodiscard]] vec3 torque(const vec3& omega, double magnitude, double inertia, double dt) const {
+  [[nodiscard]] TILTH_INLINE vec3 torque(const vec3& omega, double magnitude, double inertia, double dt) const {
+    if (magnitude == 0.0) return vec3::Zero();
     const double spin = omega.norm();
-    if (!(spin > 0.0) || magnitude == 0.0) return vec3::Zero();
+    if (!(spin > 0.0)) return vec3::Zero();
     if (anti_reversal_limiter) magnitude = std::min(magnitude, inertia * spin / dt);
     return (-magnitude / spin) * omega;
   }

@@ -17,6 +17,7 @@
 #include <cmath>
 
 #include "tilth/contact/roles.hpp"
+#include "tilth/core/inline.hpp"
 #include "tilth/core/contact_kinematics.hpp"
 #include "tilth/material/pair_parameters.hpp"
 
@@ -33,8 +34,8 @@ struct mindlin {
   rotation history_rotation = rotation::project;
   coulomb_load friction_load = coulomb_load::elastic_normal;
 
-  vec3 operator()(const contact_kinematics& k, const pair_parameters& p, const normal_result& n,
-                  history& h) const {
+  TILTH_INLINE vec3 operator()(const contact_kinematics& k, const pair_parameters& p, const normal_result& n,
+                               history& h) const {
     vec3 xi = h.displacement;
     const double out_of_plane = xi.dot(k.normal);
     if (history_rotation == rotation::project_and_rescale) {
@@ -56,14 +57,15 @@ struct mindlin {
       force *= cap / std::sqrt(elastic_squared);
       xi = -force / stiffness;
     } else {
-      force -= p.damping_factor * std::sqrt(stiffness * k.effective_mass) * k.tangential_velocity;
+      // -2 sqrt(5/6) beta sqrt(S_t m*) v_t with sqrt(S_t m*) = sqrt(8 G*) sqrt(a m*).
+      force -= (p.tangential_damping_per_root * n.damping_root) * k.tangential_velocity;
     }
     h.displacement = xi;
     return force;
   }
 
  private:
-  [[nodiscard]] double load(const normal_result& n) const {
+  [[nodiscard]] TILTH_INLINE double load(const normal_result& n) const {
     switch (friction_load) {
       case coulomb_load::total_normal_positive: return std::max(n.force, 0.0);
       case coulomb_load::total_normal_magnitude: return std::abs(n.force);
