@@ -94,7 +94,7 @@ class simulation {
     if (!inside_domain(s.position))
       throw parameter_error("sphere.position", vector_text(s.position), "inside the domain " + domain_text());
     const particle_index i = particles_.add_sphere(s, m.density);
-    for (auto& h : wall_history_) h.emplace_back();
+    wall_candidates_current_ = false;
     smallest_radius_ = std::min(smallest_radius_, s.radius);
     largest_radius_ = std::max(largest_radius_, s.radius);
     time_step_checked_ = false;
@@ -104,8 +104,10 @@ class simulation {
   std::size_t add_wall(const plane& w) {
     require_material(w.material, "wall.material");
     walls_.push_back(w);
-    wall_history_.emplace_back(particles_.size());
+    wall_candidates_.emplace_back();
+    wall_history_.emplace_back();
     wall_force_.push_back(vec3::Zero());
+    wall_candidates_current_ = false;
     time_step_checked_ = false;
     return walls_.size() - 1;
   }
@@ -160,7 +162,9 @@ class simulation {
       check_domain();
       carry_history(search_.previous_pairs(), pair_history_, search_.pairs(), carried_history_);
       std::swap(pair_history_, carried_history_);
+      wall_candidates_current_ = false;
     }
+    if (!wall_candidates_current_ || walls_moved_half_skin()) update_wall_candidates();
     pair_contacts_ = 0;
     wall_contacts_ = 0;
     const double dt = settings_.time_step;
@@ -198,20 +202,22 @@ class simulation {
 
     for (std::size_t w = 0; w < walls_.size(); ++w) {
       const plane& wall = walls_[w];
+      const std::vector<std::uint32_t>& candidates = wall_candidates_[w];
       std::vector<history_type>& history = wall_history_[w];
       vec3 wall_force = vec3::Zero();
-      for (std::size_t i = 0; i < p.size(); ++i) {
+      for (std::size_t c = 0; c < candidates.size(); ++c) {
+        const std::uint32_t i = candidates[c];
         const double distance = wall.signed_distance(p.position[i]);
         const pair_parameters& pp = pair_table_[p.material[i] * materials + wall.material];
         const double ri = p.radius[i];
         if (distance <= 0.0 || distance >= ri + law_.interaction_range(pp, ri)) {
-          history[i] = history_type{};
+          history[c] = history_type{};
           continue;
         }
         const contact_kinematics kin =
             make_wall_kinematics(wall.normal, ri - distance, ri, p.mass[i], p.moment_of_inertia[i],
                                  p.velocity[i], p.angular_velocity[i], wall.velocity, dt);
-        const contact_response r = law_(kin, pp, history[i]);
+        const contact_response r = law_(kin, pp, history[c]);
         p.force[i] += r.force_on_i;
         p.torque[i] += r.torque_on_i;
         wall_force -= r.force_on_i;
@@ -348,6 +354,42 @@ class simulation {
     }
   }
 
+  // Spheres that may touch a wall before the next neighbour rebuild: within reach plus the
+  // skin (a sphere moves at most half a skin before the rebuild, a wall half a skin before
+  // these lists are remade), sorted by index so history carries over by merge.
+  void update_wall_candidates() {
+    const particle_store& p = particles_;
+    const double skin = search_.skin();
+    const std::size_t materials = materials_.size();
+    std::vector<std::uint32_t> fresh;
+    for (std::size_t w = 0; w < walls_.size(); ++w) {
+      const plane& wall = walls_[w];
+      fresh.clear();
+      for (std::size_t i = 0; i < p.size(); ++i) {
+        const double distance = wall.signed_distance(p.position[i]);
+        const double reach = p.radius[i] + law_.interaction_range(pair_table_[p.material[i] * materials + wall.material], p.radius[i]);
+        if (distance > -skin && distance < reach + skin) fresh.push_back(static_cast<std::uint32_t>(i));
+      }
+      carry_history(wall_candidates_[w], wall_history_[w], fresh, carried_history_);
+      std::swap(wall_history_[w], carried_history_);
+      std::swap(wall_candidates_[w], fresh);
+    }
+    wall_reference_point_.resize(walls_.size());
+    for (std::size_t w = 0; w < walls_.size(); ++w) wall_reference_point_[w] = walls_[w].point;
+    wall_candidates_current_ = true;
+  }
+
+  [[nodiscard]] bool walls_moved_half_skin() const {
+    const double limit_squared = 0.25 * search_.skin() * search_.skin();
+    for (std::size_t w = 0; w < walls_.size(); ++w) {
+      const vec3 moved = walls_[w].point - wall_reference_point_[w];
+      // Only motion along the normal changes a plane's distance to the spheres.
+      const double along = moved.dot(walls_[w].normal);
+      if (along * along > limit_squared) return true;
+    }
+    return false;
+  }
+
   void check_domain() const {
     const particle_store& p = particles_;
     for (std::size_t i = 0; i < p.size(); ++i)
@@ -381,8 +423,11 @@ class simulation {
   std::vector<plane> walls_;
   std::vector<history_type> pair_history_;     ///< aligned with search_.pairs()
   std::vector<history_type> carried_history_;  ///< scratch for the carry at rebuilds
-  std::vector<std::vector<history_type>> wall_history_;  ///< [wall][sphere]
+  std::vector<std::vector<std::uint32_t>> wall_candidates_;  ///< [wall] sorted sphere indices
+  std::vector<std::vector<history_type>> wall_history_;      ///< [wall], aligned with the candidates
+  std::vector<vec3> wall_reference_point_;                   ///< wall points when the lists were made
   std::vector<vec3> wall_force_;
+  bool wall_candidates_current_ = false;
 
   double time_ = 0.0;
   std::uint64_t step_count_ = 0;

@@ -82,7 +82,9 @@ TEST_CASE("elastic head-on impacts match Hertz duration, peak force and peak ove
     s.wall_poisson_ratio = 0.3;
     cases.emplace_back(name, s);
   }
-  for (const auto& [name, s] : cases) {
+  for (const auto& named_case : cases) {  // no structured binding: clang 14 cannot capture one
+    const char* name = named_case.first;
+    const impact_setup& s = named_case.second;
     CAPTURE(name);
     CAPTURE(static_cast<int>(s.target));
     CAPTURE(s.wall_youngs_modulus.value_or(0.0));

@@ -7,6 +7,7 @@
 //   bool needs_rebuild(const particle_store&, double margin) const
 //   const pair_list& pairs() const                      pairs within R_i + R_j + margin (at least)
 //   const pair_list& previous_pairs() const             the list before the last rebuild
+//   double skin() const                                 how far beyond reach the list looks
 #include <utility>
 
 #include "tilth/core/particle_store.hpp"
@@ -23,6 +24,7 @@ class rebuild_every_step {
     return true;
   }
   [[nodiscard]] bool needs_rebuild(const particle_store&, double) const noexcept { return true; }
+  [[nodiscard]] double skin() const noexcept { return 0.0; }
   [[nodiscard]] const pair_list& pairs() const noexcept { return current_; }
   [[nodiscard]] const pair_list& previous_pairs() const noexcept { return previous_; }
 
