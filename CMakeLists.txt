@@ -12,6 +12,11 @@ option(TILTH_BUILD_BENCH "Build the tilth benchmark programs" ${PROJECT_IS_TOP_L
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Boost 1.71 REQUIRED)
+option(TILTH_USE_OPENMP "Thread the force and integration loops with OpenMP" ON)
+if(TILTH_USE_OPENMP)
+  find_package(OpenMP COMPONENTS CXX)
+endif()
+set(TILTH_WITH_OPENMP ${OpenMP_CXX_FOUND})
 
 # The library: headers only.
 add_library(tilth INTERFACE)
@@ -21,6 +26,9 @@ target_include_directories(tilth INTERFACE
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(tilth INTERFACE cxx_std_20)
 target_link_libraries(tilth INTERFACE Eigen3::Eigen Boost::headers)
+if(TILTH_WITH_OPENMP)
+  target_link_libraries(tilth INTERFACE OpenMP::OpenMP_CXX)
+endif()
 
 install(TARGETS tilth EXPORT tilthTargets)
 install(DIRECTORY include/tilth DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -33,12 +33,10 @@ inline int run_benchmark(int argc, char** argv, lattice_benchmark_setup::kind ki
   setup.benchmark = kind;
   setup.n = default_n;
   std::uint64_t steps = default_steps;
-  int threads = 1;
   app.add_option("--n", setup.n, "spheres per lattice edge, N = n^3");
-  app.add_option("--steps", steps, "time steps");
-  app.add_option("--threads", threads, "threads (this build: 1)");
+  app.add_option("--steps", steps, "time steps (at least 2)")->check(CLI::Range(std::uint64_t{2}, std::uint64_t{1} << 40));
+  app.add_option("--threads", setup.threads, "threads (OpenMP)");
   CLI11_PARSE(app, argc, argv);
-  if (threads != 1) std::fprintf(stderr, "note: this build runs one thread; --threads %d ignored\n", threads);
   try {
     auto sim = make_lattice_benchmark(setup);
     const double n = static_cast<double>(sim.particles().size());
@@ -47,7 +45,7 @@ inline int run_benchmark(int argc, char** argv, lattice_benchmark_setup::kind ki
     sim.run(steps - 1);
     const double loop_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const double rate = n * static_cast<double>(steps - 1) / loop_s;
-    std::printf("benchmark=%s N=%.0f steps=%llu threads=1\n", name, n, static_cast<unsigned long long>(steps));
+    std::printf("benchmark=%s N=%.0f steps=%llu threads=%d\n", name, n, static_cast<unsigned long long>(steps), setup.threads);
     std::printf("particle_steps_per_s=%.6e loop_s=%.4f coordination=%.4f rss_bytes_per_particle=%.1f\n", rate,
                 loop_s, sim.coordination_number(), peak_rss_bytes() / n);
   } catch (const std::exception& e) {

@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   app.add_option("--steps", steps, "time steps (default 30000)");
   app.add_option("--dt", setup.time_step, "time step, s (default 1e-6)");
   app.add_option("--seed", setup.seed, "seed of the initial velocities");
+  app.add_option("--threads", setup.threads, "threads (default 1; same threads, same result)");
   app.add_option("--sample-every", sample_every, "steps between rows of the time series (default 500)");
   app.add_option("--out", out_dir, "output folder (default settle-output)");
   app.add_option("--rest-energy", rest_energy,

@@ -1,12 +1,21 @@
 #pragma once
 // simulation<ContactLaw, BondModel, Integrator, NeighbourSearch>: the step loop.
 //
-// Each step: the integrator drifts the particles, the walls move, the neighbour search
-// updates its pair list (contact history follows the pairs across rebuilds), then the pair
-// loop and the wall loop evaluate the contact law, then the bond model adds its forces.
-// The engine computes contact geometry once (core/contact_kinematics.hpp); the law only
-// turns it into forces. Time step: refused above the stable limit unless overridden, and a
-// run that diverges stops with a stability_error.
+// Each step: the integrator's first half (kick and drift), the walls move, the neighbour
+// search updates its pair list (contact history follows the pairs across rebuilds), the
+// pair loop and the wall loop evaluate the contact law, the bond model adds its forces, and
+// the integrator's second half (kick). The engine computes contact geometry once
+// (core/contact_kinematics.hpp); the law only turns it into forces. Time step: refused above
+// the stable limit unless overridden, and a run that diverges stops with a stability_error.
+//
+// Memory traffic, not arithmetic, bounds large runs, so between observations the closing
+// kick of a step, the opening kick-drift of the next and the clearing of the forces are one
+// pass over the spheres. Threads (OpenMP, `simulation_settings::threads`): the spheres are
+// cut into as many index ranges as threads, balanced by pair count; each part evaluates the
+// pairs of its rows and the wall contacts of its spheres, adds into the sphere forces inside
+// its own range, and into a ghost buffer for partners outside it (the few pairs that straddle
+// a boundary); the ghost buffers are then added in part order - no atomics, and the same
+// result for the same thread count.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -15,9 +24,14 @@
 #include <utility>
 #include <vector>
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 #include "tilth/bond/no_bonds.hpp"
 #include "tilth/core/contact_kinematics.hpp"
 #include "tilth/core/errors.hpp"
+#include "tilth/core/inline.hpp"
 #include "tilth/core/parameter_checks.hpp"
 #include "tilth/core/particle_store.hpp"
 #include "tilth/geometry/plane.hpp"
@@ -42,6 +56,9 @@ struct simulation_settings {
   /// Runaway check: a sphere moving more than this fraction of the smallest radius in one
   /// step means the integration has lost the contact dynamics.
   double runaway_displacement_fraction = 0.5;
+  /// Threads for the force and integration loops (OpenMP builds; 1 otherwise). Results are
+  /// reproducible for a given thread count.
+  int threads = 1;
 };
 
 /// Observer that does nothing; stop condition that never stops.
@@ -60,6 +77,10 @@ class simulation {
   static_assert(requires { typename ContactLaw::history_type; },
                 "ContactLaw needs a history_type (see contact/contact_model.hpp)");
   static_assert(requires { Integrator::order; }, "Integrator needs a static `order`");
+  static_assert(requires(particle_store& p) {
+    Integrator::kick_drift(p, std::size_t{}, vec3{}, 0.0);
+    Integrator::kick(p, std::size_t{}, vec3{}, 0.0);
+  }, "Integrator needs static kick_drift(store, i, g, dt) and kick(store, i, g, dt)");
 
  public:
   using contact_law_type = ContactLaw;
@@ -115,17 +136,7 @@ class simulation {
   // ---- running ------------------------------------------------------------------------
 
   /// One time step.
-  void step() {
-    if (!time_step_checked_) check_time_step();
-    if (!forces_current_) {
-      compute_forces();
-      forces_current_ = true;
-    }
-    const double max_speed_squared = Integrator::do_step(*this, settings_.time_step);
-    time_ += settings_.time_step;
-    ++step_count_;
-    check_runaway(max_speed_squared);
-  }
+  void step() { advance(1); }
 
   /// Runs up to `steps` steps; every `every` steps calls observe(sim) then stop(sim), and
   /// stops early when stop returns true. Returns the number of steps taken.
@@ -133,101 +144,62 @@ class simulation {
   std::uint64_t run(std::uint64_t steps, Observer&& observe = {}, std::uint64_t every = 1,
                     StopCondition&& stop = {}) {
     if (every == 0) throw parameter_error("observe every", 0.0, "[1, inf) steps");
-    for (std::uint64_t s = 1; s <= steps; ++s) {
-      step();
-      if (s % every == 0) {
+    std::uint64_t done = 0;
+    while (done < steps) {
+      const std::uint64_t batch = std::min(every - done % every, steps - done);
+      advance(batch);
+      done += batch;
+      if (done % every == 0) {
         observe(std::as_const(*this));
-        if (stop(std::as_const(*this))) return s;
+        if (stop(std::as_const(*this))) return done;
       }
     }
     return steps;
   }
 
-  // ---- what the integrator calls ------------------------------------------------------
+  /// `count` steps with nobody looking in between (the passes over the spheres are fused).
+  void advance(std::uint64_t count) {
+    if (count == 0) return;
+    if (!time_step_checked_) check_time_step();
+    particle_store& p = particles_;
+    const vec3 g = settings_.gravity;
+    const double dt = settings_.time_step;
+    if (!forces_current_) {
+      for_each_sphere([this](std::size_t i) { clear_force(i); });
+      accumulate_forces();
+      forces_current_ = true;
+    }
+    for_each_sphere([&p, g, dt](std::size_t i) {
+      Integrator::kick_drift(p, i, g, dt);
+      p.force[i] = vec3::Zero();
+      p.torque[i] = vec3::Zero();
+    });
+    for (std::uint64_t s = 0; s < count; ++s) {
+      advance_geometry(dt);
+      accumulate_forces();
+      const bool last = s + 1 == count;
+      const double max_speed_squared = last
+          ? max_over_spheres([&p, g, dt](std::size_t i) {
+              Integrator::kick(p, i, g, dt);
+              return p.velocity[i].squaredNorm();
+            })
+          : max_over_spheres([&p, g, dt](std::size_t i) {
+              Integrator::kick(p, i, g, dt);
+              const double speed_squared = p.velocity[i].squaredNorm();
+              Integrator::kick_drift(p, i, g, dt);
+              p.force[i] = vec3::Zero();
+              p.torque[i] = vec3::Zero();
+              return speed_squared;
+            });
+      time_ += dt;
+      ++step_count_;
+      check_runaway(max_speed_squared);
+    }
+  }
 
   particle_store& particles() noexcept { return particles_; }
   [[nodiscard]] const particle_store& particles() const noexcept { return particles_; }
   [[nodiscard]] vec3 gravity() const noexcept { return settings_.gravity; }
-
-  void advance_geometry(double dt) {
-    for (plane& w : walls_) w.point += dt * w.velocity;
-  }
-
-  /// Contact, wall and bond forces at the current positions (gravity is the integrator's).
-  void compute_forces() {
-    particle_store& p = particles_;
-    std::fill(p.force.begin(), p.force.end(), vec3::Zero());
-    std::fill(p.torque.begin(), p.torque.end(), vec3::Zero());
-    if (search_.update(p, interaction_margin())) {
-      check_domain();
-      carry_history(search_.previous_pairs(), pair_history_, search_.pairs(), carried_history_);
-      std::swap(pair_history_, carried_history_);
-      wall_candidates_current_ = false;
-    }
-    if (!wall_candidates_current_ || walls_moved_half_skin()) update_wall_candidates();
-    pair_contacts_ = 0;
-    wall_contacts_ = 0;
-    const double dt = settings_.time_step;
-    const std::size_t materials = materials_.size();
-
-    const pair_list& list = search_.pairs();
-    for (std::uint32_t i = 0; i < list.rows(); ++i) {
-      const vec3 xi = p.position[i];
-      const double ri = p.radius[i];
-      const std::size_t row_material = static_cast<std::size_t>(p.material[i]) * materials;
-      for (std::uint32_t k = list.row_start[i]; k < list.row_start[i + 1]; ++k) {
-        const std::uint32_t j = list.partner[k];
-        const vec3 d = xi - p.position[j];
-        const double distance_squared = d.squaredNorm();
-        const double rj = p.radius[j];
-        const pair_parameters& pp = pair_table_[row_material + p.material[j]];
-        const double reach = ri + rj + law_.interaction_range(pp, ri * rj / (ri + rj));
-        if (distance_squared >= reach * reach) {
-          pair_history_[k] = history_type{};
-          continue;
-        }
-        const double distance = std::sqrt(distance_squared);
-        const contact_kinematics kin = make_pair_kinematics(
-            d * (1.0 / distance), distance, ri, rj, p.mass[i], p.mass[j], p.moment_of_inertia[i],
-            p.moment_of_inertia[j], p.velocity[i], p.velocity[j], p.angular_velocity[i],
-            p.angular_velocity[j], dt);
-        const contact_response r = law_(kin, pp, pair_history_[k]);
-        p.force[i] += r.force_on_i;
-        p.force[j] -= r.force_on_i;
-        p.torque[i] += r.torque_on_i;
-        p.torque[j] += r.torque_on_j;
-        pair_contacts_ += kin.overlap > 0.0 ? 1 : 0;
-      }
-    }
-
-    for (std::size_t w = 0; w < walls_.size(); ++w) {
-      const plane& wall = walls_[w];
-      const std::vector<std::uint32_t>& candidates = wall_candidates_[w];
-      std::vector<history_type>& history = wall_history_[w];
-      vec3 wall_force = vec3::Zero();
-      for (std::size_t c = 0; c < candidates.size(); ++c) {
-        const std::uint32_t i = candidates[c];
-        const double distance = wall.signed_distance(p.position[i]);
-        const pair_parameters& pp = pair_table_[p.material[i] * materials + wall.material];
-        const double ri = p.radius[i];
-        if (distance <= 0.0 || distance >= ri + law_.interaction_range(pp, ri)) {
-          history[c] = history_type{};
-          continue;
-        }
-        const contact_kinematics kin =
-            make_wall_kinematics(wall.normal, ri - distance, ri, p.mass[i], p.moment_of_inertia[i],
-                                 p.velocity[i], p.angular_velocity[i], wall.velocity, dt);
-        const contact_response r = law_(kin, pp, history[c]);
-        p.force[i] += r.force_on_i;
-        p.torque[i] += r.torque_on_i;
-        wall_force -= r.force_on_i;
-        wall_contacts_ += kin.overlap > 0.0 ? 1 : 0;
-      }
-      wall_force_[w] = wall_force;
-    }
-
-    bonds_.add_forces(*this);
-  }
 
   // ---- observing ----------------------------------------------------------------------
 
@@ -294,6 +266,248 @@ class simulation {
   }
 
  private:
+  // ---- forces -------------------------------------------------------------------------
+
+  struct contact_tally {
+    std::size_t pairs = 0, walls = 0;
+  };
+  /// Forces a part puts on spheres outside its index range, and the span it touched.
+  struct ghost_buffer {
+    std::vector<vec3> force, torque;
+    std::uint32_t low = std::numeric_limits<std::uint32_t>::max(), high = 0;
+  };
+
+  void clear_force(std::size_t i) {
+    particles_.force[i] = vec3::Zero();
+    particles_.torque[i] = vec3::Zero();
+  }
+
+  void advance_geometry(double dt) {
+    for (plane& w : walls_) w.point += dt * w.velocity;
+  }
+
+  /// Adds contact, wall and bond forces at the current positions to the (cleared) sphere
+  /// forces; gravity is the integrator's.
+  void accumulate_forces() {
+    particle_store& p = particles_;
+    if (search_.update(p, interaction_margin())) {
+      check_domain();
+      carry_history(search_.previous_pairs(), pair_history_, search_.pairs(), carried_history_);
+      std::swap(pair_history_, carried_history_);
+      carry_history(search_.previous_pairs(), pair_touching_, search_.pairs(), carried_touching_);
+      std::swap(pair_touching_, carried_touching_);
+      wall_candidates_current_ = false;
+      split_rows();
+    }
+    if (!wall_candidates_current_ || walls_moved_half_skin()) update_wall_candidates();
+
+    const int parts = settings_.threads;
+    part_contacts_.assign(static_cast<std::size_t>(parts), contact_tally{});
+    part_wall_force_.assign(static_cast<std::size_t>(parts) * walls_.size(), vec3::Zero());
+    part_ghost_.resize(static_cast<std::size_t>(parts));
+    for (ghost_buffer& g : part_ghost_)
+      if (g.force.size() != p.size()) {  // kept zero between steps
+        g.force.assign(p.size(), vec3::Zero());
+        g.torque.assign(p.size(), vec3::Zero());
+      }
+    for_each_part([this](int part) {
+      const auto t = static_cast<std::size_t>(part);
+      ghost_buffer& ghost = part_ghost_[t];
+      contact_tally& tally = part_contacts_[t];
+      const std::uint32_t begin = row_split_[t], end = row_split_[t + 1];
+      tally.pairs = pair_rows(begin, end, ghost);
+      for (std::size_t w = 0; w < walls_.size(); ++w) {
+        // The wall candidates are sorted by sphere index: this part takes those in its range.
+        const std::vector<std::uint32_t>& c = wall_candidates_[w];
+        const auto first = static_cast<std::size_t>(std::lower_bound(c.begin(), c.end(), begin) - c.begin());
+        const auto last = static_cast<std::size_t>(std::lower_bound(c.begin(), c.end(), end) - c.begin());
+        part_wall_force_[t * walls_.size() + w] = wall_range(w, first, last, tally.walls);
+      }
+    });
+    for (ghost_buffer& g : part_ghost_) {  // in part order: deterministic
+      for (std::uint32_t j = g.low; j < g.high; ++j) {
+        p.force[j] += g.force[j];
+        p.torque[j] += g.torque[j];
+        g.force[j] = vec3::Zero();
+        g.torque[j] = vec3::Zero();
+      }
+      g.low = std::numeric_limits<std::uint32_t>::max();
+      g.high = 0;
+    }
+    pair_contacts_ = 0;
+    wall_contacts_ = 0;
+    for (const contact_tally& t : part_contacts_) {
+      pair_contacts_ += t.pairs;
+      wall_contacts_ += t.walls;
+    }
+    for (std::size_t w = 0; w < walls_.size(); ++w) {
+      vec3 total = vec3::Zero();
+      for (int part = 0; part < parts; ++part) total += part_wall_force_[static_cast<std::size_t>(part) * walls_.size() + w];
+      wall_force_[w] = total;
+    }
+    bonds_.add_forces(*this);
+  }
+
+  /// The pair loop over rows [begin, end): forces on spheres in [begin, end) go straight to
+  /// the spheres, on partners outside to `ghost`. Returns the number of touching pairs.
+  std::size_t pair_rows(std::uint32_t begin, std::uint32_t end, ghost_buffer& ghost) {
+    particle_store& p = particles_;
+    vec3* force = p.force.data();
+    vec3* torque = p.torque.data();
+    std::uint32_t ghost_low = ghost.low, ghost_high = ghost.high;
+    const double dt = settings_.time_step;
+    const std::size_t materials = materials_.size();
+    const pair_list& list = search_.pairs();
+    std::size_t contacts = 0;
+    for (std::uint32_t i = begin; i < end; ++i) {
+      const vec3 xi = p.position[i];
+      const double ri = p.radius[i];
+      const std::size_t row_material = static_cast<std::size_t>(p.material[i]) * materials;
+      for (std::uint32_t k = list.row_start[i]; k < list.row_start[i + 1]; ++k) {
+        const std::uint32_t j = list.partner[k];
+        const vec3 d = xi - p.position[j];
+        const double distance_squared = d.squaredNorm();
+        const double rj = p.radius[j];
+        const pair_parameters& pp = pair_table_[row_material + p.material[j]];
+        const double reach = ri + rj + law_.interaction_range(pp, ri, rj);
+        if (distance_squared >= reach * reach) {
+          // A pair out of reach forgets its history; the flag spares a store per candidate.
+          if (pair_touching_[k]) {
+            pair_history_[k] = history_type{};
+            pair_touching_[k] = 0;
+          }
+          continue;
+        }
+        pair_touching_[k] = 1;
+        const double distance = std::sqrt(distance_squared);
+        const contact_kinematics kin = make_pair_kinematics(
+            d * (1.0 / distance), distance, ri, rj, p.inverse_mass[i], p.inverse_mass[j], p.moment_of_inertia[i],
+            p.moment_of_inertia[j], p.velocity[i], p.velocity[j], p.angular_velocity[i],
+            p.angular_velocity[j], dt);
+        const contact_response r = law_(kin, pp, pair_history_[k]);
+        force[i] += r.force_on_i;
+        torque[i] += r.torque_on_i;
+        if (j >= begin && j < end) {
+          force[j] -= r.force_on_i;
+          torque[j] += r.torque_on_j;
+        } else {
+          ghost.force[j] -= r.force_on_i;
+          ghost.torque[j] += r.torque_on_j;
+          ghost_low = std::min(ghost_low, j);
+          ghost_high = std::max(ghost_high, j + 1);
+        }
+        contacts += kin.overlap > 0.0 ? 1 : 0;
+      }
+    }
+    ghost.low = ghost_low;
+    ghost.high = ghost_high;
+    return contacts;
+  }
+
+  /// Wall w against its candidates [begin, end); returns the force the spheres put on it.
+  vec3 wall_range(std::size_t w, std::size_t begin, std::size_t end, std::size_t& contact_count) {
+    particle_store& p = particles_;
+    vec3* force = p.force.data();
+    vec3* torque = p.torque.data();
+    std::size_t contacts = 0;
+    const double dt = settings_.time_step;
+    const std::size_t materials = materials_.size();
+    const plane& wall = walls_[w];
+    const std::vector<std::uint32_t>& candidates = wall_candidates_[w];
+    std::vector<history_type>& history = wall_history_[w];
+    vec3 wall_force = vec3::Zero();
+    for (std::size_t c = begin; c < end; ++c) {
+      const std::uint32_t i = candidates[c];
+      const double distance = wall.signed_distance(p.position[i]);
+      const pair_parameters& pp = pair_table_[p.material[i] * materials + wall.material];
+      const double ri = p.radius[i];
+      if (distance <= 0.0 || distance >= ri + law_.interaction_range(pp, ri, wall_radius)) {
+        history[c] = history_type{};
+        continue;
+      }
+      const contact_kinematics kin =
+          make_wall_kinematics(wall.normal, ri - distance, ri, p.mass[i], p.moment_of_inertia[i],
+                               p.velocity[i], p.angular_velocity[i], wall.velocity, dt);
+      const contact_response r = law_(kin, pp, history[c]);
+      force[i] += r.force_on_i;
+      torque[i] += r.torque_on_i;
+      wall_force -= r.force_on_i;
+      contacts += kin.overlap > 0.0 ? 1 : 0;
+    }
+    contact_count += contacts;
+    return wall_force;
+  }
+
+  /// Row boundaries of the parts, balanced by pair count.
+  void split_rows() {
+    const pair_list& list = search_.pairs();
+    const auto parts = static_cast<std::size_t>(settings_.threads);
+    row_split_.assign(parts + 1, 0);
+    row_split_[parts] = static_cast<std::uint32_t>(list.rows());
+    for (std::size_t t = 1; t < parts; ++t) {
+      const std::size_t target = list.size() * t / parts;
+      const auto row = std::lower_bound(list.row_start.begin(), list.row_start.end() - 1, target);
+      row_split_[t] = std::max(row_split_[t - 1], static_cast<std::uint32_t>(row - list.row_start.begin()));
+    }
+  }
+
+  // ---- threads ------------------------------------------------------------------------
+  // Work is cut into `threads` parts by index, whatever number of threads OpenMP grants,
+  // so the partition (and so the summation order) depends on the setting alone.
+
+  // Closures travel by value and capture scalars by value: a parallel region takes the
+  // address of what it shares, and a shared closure would make every store in the
+  // one-thread path look as if it might change the closure's doubles.
+  template <class F>
+  TILTH_INLINE void for_each_part(F f) {
+#ifdef _OPENMP
+    if (settings_.threads > 1) {
+      parallel_parts(settings_.threads, f);
+      return;
+    }
+#endif
+    f(0);
+  }
+
+#ifdef _OPENMP
+  template <class F>
+  [[gnu::noinline]] static void parallel_parts(int parts, F f) {
+    _Pragma("omp parallel num_threads(parts)")
+    for (int part = omp_get_thread_num(); part < parts; part += omp_get_num_threads()) f(part);
+  }
+#endif
+
+  template <class F>
+  void for_each_sphere(F f) {
+    const std::size_t n = particles_.size();
+    const auto parts = static_cast<std::size_t>(settings_.threads);
+    for_each_part([f, n, parts](int part) mutable {
+      const std::size_t end = n * (static_cast<std::size_t>(part) + 1) / parts;
+      for (std::size_t i = n * static_cast<std::size_t>(part) / parts; i < end; ++i) f(i);
+    });
+  }
+
+  /// Largest f(i) over the spheres, NaN if any f(i) is NaN.
+  template <class F>
+  double max_over_spheres(F f) {
+    const std::size_t n = particles_.size();
+    const auto parts = static_cast<std::size_t>(settings_.threads);
+    part_max_.assign(parts, 0.0);
+    double* part_max = part_max_.data();
+    for_each_part([f, n, parts, part_max](int part) mutable {
+      double m = 0.0;
+      const std::size_t end = n * (static_cast<std::size_t>(part) + 1) / parts;
+      for (std::size_t i = n * static_cast<std::size_t>(part) / parts; i < end; ++i) {
+        const double v = f(i);
+        m = (v > m || v != v) ? v : m;  // keeps a NaN (std::max would drop it)
+      }
+      part_max[part] = m;
+    });
+    double m = 0.0;
+    for (double v : part_max_) m = (v > m || v != v) ? v : m;
+    return m;
+  }
+
   static simulation_settings validated(simulation_settings s) {
     check::positive("time_step", s.time_step);
     check::finite("gravity", s.gravity);
@@ -305,6 +519,11 @@ class simulation {
     check::in_left_open("rayleigh_fraction_limit", s.rayleigh_fraction_limit, 0.0, 1.0);
     check::positive("hertz_steps_per_contact", s.hertz_steps_per_contact);
     check::in_left_open("runaway_displacement_fraction", s.runaway_displacement_fraction, 0.0, 10.0);
+#ifdef _OPENMP
+    if (!(s.threads >= 1 && s.threads <= 1024)) throw parameter_error("threads", s.threads, "[1, 1024]");
+#else
+    if (s.threads != 1) throw parameter_error("threads", s.threads, "[1, 1] (this build has no OpenMP)");
+#endif
     return s;
   }
 
@@ -317,7 +536,7 @@ class simulation {
     // The widest reach of the law over the material pairs, for the neighbour search.
     double margin = 0.0;
     for (const pair_parameters& pp : pair_table_)
-      margin = std::max(margin, law_.interaction_range(pp, largest_radius_ > 0 ? 0.5 * largest_radius_ : 0.0));
+      margin = std::max(margin, law_.interaction_range(pp, largest_radius_, largest_radius_));
     return margin;
   }
 
@@ -367,7 +586,7 @@ class simulation {
       fresh.clear();
       for (std::size_t i = 0; i < p.size(); ++i) {
         const double distance = wall.signed_distance(p.position[i]);
-        const double reach = p.radius[i] + law_.interaction_range(pair_table_[p.material[i] * materials + wall.material], p.radius[i]);
+        const double reach = p.radius[i] + law_.interaction_range(pair_table_[p.material[i] * materials + wall.material], p.radius[i], wall_radius);
         if (distance > -skin && distance < reach + skin) fresh.push_back(static_cast<std::uint32_t>(i));
       }
       carry_history(wall_candidates_[w], wall_history_[w], fresh, carried_history_);
@@ -423,11 +642,20 @@ class simulation {
   std::vector<plane> walls_;
   std::vector<history_type> pair_history_;     ///< aligned with search_.pairs()
   std::vector<history_type> carried_history_;  ///< scratch for the carry at rebuilds
+  std::vector<std::uint8_t> pair_touching_;    ///< aligned with the pairs: in reach last step
+  std::vector<std::uint8_t> carried_touching_;
+  static constexpr double wall_radius = std::numeric_limits<double>::infinity();
   std::vector<std::vector<std::uint32_t>> wall_candidates_;  ///< [wall] sorted sphere indices
   std::vector<std::vector<history_type>> wall_history_;      ///< [wall], aligned with the candidates
   std::vector<vec3> wall_reference_point_;                   ///< wall points when the lists were made
   std::vector<vec3> wall_force_;
   bool wall_candidates_current_ = false;
+
+  std::vector<std::uint32_t> row_split_{0, 0};  ///< part p owns rows [row_split_[p], row_split_[p+1])
+  std::vector<ghost_buffer> part_ghost_;
+  std::vector<contact_tally> part_contacts_;
+  std::vector<vec3> part_wall_force_;           ///< [part][wall]
+  std::vector<double> part_max_;
 
   double time_ = 0.0;
   std::uint64_t step_count_ = 0;

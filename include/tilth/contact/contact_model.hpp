@@ -7,7 +7,8 @@
 //
 // ContactLaw concept, as the simulation sees it:
 //   typename history_type;                      default-constructed = no history
-//   double interaction_range(pair_parameters, R*)  reach beyond touching (0 for Hertz)
+//   double interaction_range(pair_parameters, r_i, r_j)  reach beyond touching (0 for Hertz;
+//                                                        r_j = +inf for a wall)
 //   contact_response operator()(const contact_kinematics&, const pair_parameters&, history_type&)
 #include <concepts>
 #include <tuple>
@@ -68,8 +69,8 @@ class contact_model {
     ((assign(parts)), ...);
   }
 
-  [[nodiscard]] TILTH_INLINE double interaction_range(const pair_parameters& p, double effective_radius) const {
-    return normal_.interaction_range(p, effective_radius);
+  [[nodiscard]] TILTH_INLINE double interaction_range(const pair_parameters& p, double radius_i, double radius_j) const {
+    return normal_.interaction_range(p, radius_i, radius_j);
   }
 
   TILTH_INLINE contact_response operator()(const contact_kinematics& k, const pair_parameters& p, history_type& h) const {

@@ -25,7 +25,7 @@ struct contact_kinematics {
 /// Sphere-sphere kinematics, given the centre distance already computed by the pair loop.
 /// v_t,c = v_t + n x (c_i w_i + c_j w_j) (physics.md §0).
 TILTH_INLINE contact_kinematics make_pair_kinematics(const vec3& normal, double distance, double radius_i,
-                                               double radius_j, double mass_i, double mass_j,
+                                               double radius_j, double inverse_mass_i, double inverse_mass_j,
                                                double inertia_i, double inertia_j,
                                                const vec3& velocity_i, const vec3& velocity_j,
                                                const vec3& omega_i, const vec3& omega_j, double dt) {
@@ -33,7 +33,7 @@ TILTH_INLINE contact_kinematics make_pair_kinematics(const vec3& normal, double 
   k.normal = normal;
   k.overlap = radius_i + radius_j - distance;
   k.effective_radius = radius_i * radius_j / (radius_i + radius_j);
-  k.effective_mass = mass_i * mass_j / (mass_i + mass_j);
+  k.effective_mass = 1.0 / (inverse_mass_i + inverse_mass_j);
   k.lever_i = radius_i - 0.5 * k.overlap;
   k.lever_j = radius_j - 0.5 * k.overlap;
   const vec3 relative = velocity_i - velocity_j;

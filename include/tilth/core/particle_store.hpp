@@ -37,6 +37,8 @@ class particle_store {
   std::vector<double> radius;
   std::vector<double> mass;
   std::vector<double> moment_of_inertia;  ///< solid sphere: 2/5 m r^2
+  std::vector<double> inverse_mass;       ///< 1/m: the integrator multiplies, never divides
+  std::vector<double> inverse_moment_of_inertia;
   std::vector<material_id> material;
   std::vector<std::uint32_t> id;    ///< stable identity, survives reordering
   std::vector<std::uint32_t> body;  ///< owning clump, or no_body
@@ -61,6 +63,8 @@ class particle_store {
     radius.push_back(s.radius);
     mass.push_back(m);
     moment_of_inertia.push_back(0.4 * m * s.radius * s.radius);
+    inverse_mass.push_back(1.0 / m);
+    inverse_moment_of_inertia.push_back(1.0 / moment_of_inertia.back());
     material.push_back(s.material);
     id.push_back(next_id_++);
     body.push_back(no_body);

@@ -23,6 +23,7 @@ struct lattice_benchmark_setup {
   double time_step = 1e-6;             ///< s
   double velocity_amplitude = 0.05;    ///< m/s
   std::uint64_t seed = 15485863;
+  int threads = 1;
 };
 
 using lattice_benchmark_simulation = simulation<hertz_mindlin, no_bonds, velocity_verlet, verlet_list<linked_cell>>;
@@ -42,6 +43,7 @@ inline lattice_benchmark_simulation make_lattice_benchmark(const lattice_benchma
 
   simulation_settings settings;
   settings.time_step = s.time_step;
+  settings.threads = s.threads;
   settings.gravity = vec3(0.0, 0.0, -9.81);
   settings.domain_lower = vec3::Constant(-spacing);
   settings.domain_upper = vec3(edge + spacing, edge + spacing, height + 10.0 * spacing);

@@ -22,8 +22,9 @@ struct hertz {
 
   tension damping_tension = tension::kept;
 
-  /// Extra reach beyond touching at which the law acts: none for Hertz.
-  [[nodiscard]] double interaction_range(const pair_parameters&, double /*effective_radius*/) const {
+  /// Extra reach beyond touching at which the law acts, for spheres of radii r_i, r_j
+  /// (r_j = +inf for a wall): none for Hertz.
+  [[nodiscard]] TILTH_INLINE double interaction_range(const pair_parameters&, double /*radius_i*/, double /*radius_j*/) const {
     return 0.0;
   }
 

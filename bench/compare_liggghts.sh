@@ -1,0 +1,90 @@
+#!/usr/bin/env bash
+# Runs tilth and LIGGGHTS-PUBLIC 3.8 alternately on the engine benchmarks of
+# ../shared/reference/benchmark.md and prints a table of medians.
+#
+#   bench/compare_liggghts.sh [--repeats 3] [--threads "1 2"] [--sizes "20 40"] [--build build/release]
+#
+# Installs Debian's liggghts if it is missing (as root). Needs the bench programs built
+# (scripts/build.sh release). Decks: ../shared/bench/{settle,dense}.lig beside the checkout,
+# or set LIGGGHTS_DECKS. LIGGGHTS runs one process (its threads are not comparable).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+repeats=3; threads="1 2"; sizes="20 40"; build=build/release
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --repeats) repeats="$2"; shift 2;;
+    --threads) threads="$2"; shift 2;;
+    --sizes) sizes="$2"; shift 2;;
+    --build) build="$2"; shift 2;;
+    -h|--help) sed -n '2,10p' "$0"; exit 0;;
+    *) echo "unknown option $1" >&2; exit 2;;
+  esac
+done
+decks="${LIGGGHTS_DECKS:-../shared/bench}"
+if ! command -v liggghts > /dev/null; then
+  if [ "$(id -u)" -eq 0 ]; then
+    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq liggghts > /dev/null
+  else
+    echo "liggghts is not installed: apt-get install liggghts" >&2; exit 1
+  fi
+fi
+for b in settle dense; do
+  [ -x "$build/bench/tilth-bench-$b" ] || { echo "missing $build/bench/tilth-bench-$b: run scripts/build.sh release" >&2; exit 1; }
+  [ -f "$decks/$b.lig" ] || { echo "missing $decks/$b.lig" >&2; exit 1; }
+done
+steps_of() {  # benchmark.md sizes
+  case "$1-$2" in settle-20) echo 30000;; settle-40) echo 5000;; dense-20) echo 10000;; dense-40) echo 2000;; *) echo 2000;; esac
+}
+median() { sort -g | awk '{v[NR]=$1} END {print (NR%2) ? v[(NR+1)/2] : (v[NR/2]+v[NR/2+1])/2}'; }
+work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
+peak_kb() { /usr/bin/time -f "%M" -o "$work/rss" "$@" > "$work/out" 2>&1; cat "$work/rss"; }
+
+printf "| benchmark | n | N | steps | engine | threads | loop s | particle-steps/s | coordination | peak RSS B/particle |\n"
+printf "|---|---|---|---|---|---|---|---|---|---|\n"
+declare -A rate
+for b in settle dense; do
+  for n in $sizes; do
+    steps=$(steps_of $b $n); N=$((n*n*n))
+    : > "$work/lig"; for t in $threads; do : > "$work/til$t"; done
+    for r in $(seq "$repeats"); do
+      kb=$(peak_kb liggghts -in "$decks/$b.lig" -var n "$n" -var steps "$steps" -log none)
+      loop=$(grep "Loop time" "$work/out" | awk '{print $4}')
+      coord=$(awk -v s="$steps" '$1==s && NF>=5 {print $4}' "$work/out" | tail -1)
+      echo "$loop $coord $kb" >> "$work/lig"
+      for t in $threads; do
+        kb=$(peak_kb "$build/bench/tilth-bench-$b" --n "$n" --steps "$steps" --threads "$t")
+        line=$(tail -1 "$work/out")
+        loop=$(sed -E 's/.*loop_s=([^ ]+).*/\1/' <<< "$line")
+        coord=$(sed -E 's/.*coordination=([^ ]+).*/\1/' <<< "$line")
+        echo "$loop $coord $kb" >> "$work/til$t"
+      done
+    done
+    emit() {  # file engine threads
+      local loop coord kb
+      loop=$(awk '{print $1}' "$1" | median); coord=$(awk '{print $2}' "$1" | median); kb=$(awk '{print $3}' "$1" | median)
+      local ps; ps=$(awk -v N="$N" -v s="$steps" -v l="$loop" 'BEGIN {printf "%.4g", N*s/l}')
+      rate["$b-$n-$2-$3"]=$ps
+      printf "| %s | %s | %s | %s | %s | %s | %s | %s | %s | %.0f |\n" "$b" "$n" "$N" "$steps" "$2" "$3" "$loop" "$ps" "$coord" "$(awk -v k="$kb" -v N="$N" 'BEGIN {print k*1024/N}')"
+    }
+    emit "$work/lig" LIGGGHTS 1
+    for t in $threads; do emit "$work/til$t" tilth "$t"; done
+  done
+done
+echo
+echo "Ratios (medians of $repeats, particle-steps per second):"
+for b in settle dense; do
+  for n in $sizes; do
+    for t in $threads; do
+      awk -v a="${rate[$b-$n-tilth-$t]}" -v l="${rate[$b-$n-LIGGGHTS-1]}" -v b="$b" -v n="$n" -v t="$t" \
+        'BEGIN {printf "  %s n=%s: tilth %s thread(s) / LIGGGHTS 1 = %.2f\n", b, n, t, a/l}'
+    done
+  done
+  first=${sizes%% *}; last=${sizes##* }
+  [ "$first" != "$last" ] && awk -v a="${rate[$b-$last-tilth-1]}" -v c="${rate[$b-$first-tilth-1]}" -v b="$b" -v f="$first" -v l="$last" \
+    'BEGIN {printf "  %s: tilth 1 thread n=%s / n=%s = %.2f (linear cost: 1)\n", b, l, f, a/c}'
+done
+for n in $sizes; do
+  set -- $threads
+  [ $# -ge 2 ] && awk -v a="${rate[dense-$n-tilth-$2]}" -v c="${rate[dense-$n-tilth-$1]}" -v n="$n" -v t="$2" \
+    'BEGIN {printf "  dense n=%s: tilth %s threads / 1 thread = %.2f\n", n, t, a/c}'
+done
