@@ -85,6 +85,7 @@ class simulation {
  public:
   using contact_law_type = ContactLaw;
   using history_type = typename ContactLaw::history_type;
+  static constexpr bool spin_axis_needed = requires { requires ContactLaw::needs_spin_axis; };
 
   simulation(material_table materials, simulation_settings settings, ContactLaw law = {},
              NeighbourSearch search = {}, BondModel bonds = {})
@@ -165,12 +166,16 @@ class simulation {
     const vec3 g = settings_.gravity;
     const double dt = settings_.time_step;
     if (!forces_current_) {
-      for_each_sphere([this](std::size_t i) { clear_force(i); });
+      for_each_sphere([this](std::size_t i) {
+        clear_force(i);
+        if constexpr (spin_axis_needed) particles_.spin_axis[i] = unit_spin(particles_.angular_velocity[i]);
+      });
       accumulate_forces();
       forces_current_ = true;
     }
     for_each_sphere([&p, g, dt](std::size_t i) {
       Integrator::kick_drift(p, i, g, dt);
+      if constexpr (spin_axis_needed) p.spin_axis[i] = unit_spin(p.angular_velocity[i]);
       p.force[i] = vec3::Zero();
       p.torque[i] = vec3::Zero();
     });
@@ -187,6 +192,7 @@ class simulation {
               Integrator::kick(p, i, g, dt);
               const double speed_squared = p.velocity[i].squaredNorm();
               Integrator::kick_drift(p, i, g, dt);
+              if constexpr (spin_axis_needed) p.spin_axis[i] = unit_spin(p.angular_velocity[i]);
               p.force[i] = vec3::Zero();
               p.torque[i] = vec3::Zero();
               return speed_squared;
@@ -351,48 +357,58 @@ class simulation {
   /// The pair loop over rows [begin, end): forces on spheres in [begin, end) go straight to
   /// the spheres, on partners outside to `ghost`. Returns the number of touching pairs.
   std::size_t pair_rows(std::uint32_t begin, std::uint32_t end, ghost_buffer& ghost) {
+    // Every array through a local pointer: the compiler then knows that storing a force
+    // cannot move an array, and keeps the pointers in registers.
     particle_store& p = particles_;
-    vec3* force = p.force.data();
-    vec3* torque = p.torque.data();
+    vec3* const force = p.force.data();
+    vec3* const torque = p.torque.data();
+    const vec3* const position = p.position.data();
+    const double* const radius = p.radius.data();
+    const material_id* const material = p.material.data();
+    const pair_parameters* const table = pair_table_.data();
+    const pair_list& list = search_.pairs();
+    const std::uint32_t* const row_start = list.row_start.data();
+    const std::uint32_t* const partner = list.partner.data();
+    history_type* const history = pair_history_.data();
+    touch* const touching = pair_touching_.data();
+    vec3* const ghost_force = ghost.force.data();
+    vec3* const ghost_torque = ghost.torque.data();
     std::uint32_t ghost_low = ghost.low, ghost_high = ghost.high;
     const double dt = settings_.time_step;
     const std::size_t materials = materials_.size();
-    const pair_list& list = search_.pairs();
+    const ContactLaw law = law_;
     std::size_t contacts = 0;
     for (std::uint32_t i = begin; i < end; ++i) {
-      const vec3 xi = p.position[i];
-      const double ri = p.radius[i];
-      const std::size_t row_material = static_cast<std::size_t>(p.material[i]) * materials;
-      for (std::uint32_t k = list.row_start[i]; k < list.row_start[i + 1]; ++k) {
-        const std::uint32_t j = list.partner[k];
-        const vec3 d = xi - p.position[j];
+      const vec3 xi = position[i];
+      const double ri = radius[i];
+      const std::size_t row_material = static_cast<std::size_t>(material[i]) * materials;
+      for (std::uint32_t k = row_start[i]; k < row_start[i + 1]; ++k) {
+        const std::uint32_t j = partner[k];
+        const vec3 d = xi - position[j];
         const double distance_squared = d.squaredNorm();
-        const double rj = p.radius[j];
-        const pair_parameters& pp = pair_table_[row_material + p.material[j]];
-        const double reach = ri + rj + law_.interaction_range(pp, ri, rj);
+        const double rj = radius[j];
+        const pair_parameters& pp = table[row_material + material[j]];
+        const double reach = ri + rj + law.interaction_range(pp, ri, rj);
         if (distance_squared >= reach * reach) {
           // A pair out of reach forgets its history; the flag spares a store per candidate.
-          if (pair_touching_[k]) {
-            pair_history_[k] = history_type{};
-            pair_touching_[k] = 0;
+          if (touching[k] == touch::yes) {
+            history[k] = history_type{};
+            touching[k] = touch::no;
           }
           continue;
         }
-        pair_touching_[k] = 1;
+        touching[k] = touch::yes;
         const double distance = std::sqrt(distance_squared);
-        const contact_kinematics kin = make_pair_kinematics(
-            d * (1.0 / distance), distance, ri, rj, p.inverse_mass[i], p.inverse_mass[j], p.moment_of_inertia[i],
-            p.moment_of_inertia[j], p.velocity[i], p.velocity[j], p.angular_velocity[i],
-            p.angular_velocity[j], dt);
-        const contact_response r = law_(kin, pp, pair_history_[k]);
+        const contact_kinematics kin = make_pair_kinematics(p, i, j, d, distance, dt);
+        const contact_response r = law(kin, pp, history[k]);
         force[i] += r.force_on_i;
         torque[i] += r.torque_on_i;
         if (j >= begin && j < end) {
           force[j] -= r.force_on_i;
           torque[j] += r.torque_on_j;
         } else {
-          ghost.force[j] -= r.force_on_i;
-          ghost.torque[j] += r.torque_on_j;
+          ghost_force[j] -= r.force_on_i;
+          ghost_torque[j] += r.torque_on_j;
           ghost_low = std::min(ghost_low, j);
           ghost_high = std::max(ghost_high, j + 1);
         }
@@ -407,28 +423,30 @@ class simulation {
   /// Wall w against its candidates [begin, end); returns the force the spheres put on it.
   vec3 wall_range(std::size_t w, std::size_t begin, std::size_t end, std::size_t& contact_count) {
     particle_store& p = particles_;
-    vec3* force = p.force.data();
-    vec3* torque = p.torque.data();
+    vec3* const force = p.force.data();
+    vec3* const torque = p.torque.data();
+    const vec3* const position = p.position.data();
+    const double* const radius = p.radius.data();
+    const material_id* const material = p.material.data();
     std::size_t contacts = 0;
     const double dt = settings_.time_step;
     const std::size_t materials = materials_.size();
-    const plane& wall = walls_[w];
-    const std::vector<std::uint32_t>& candidates = wall_candidates_[w];
-    std::vector<history_type>& history = wall_history_[w];
+    const plane wall = walls_[w];
+    const std::uint32_t* const candidates = wall_candidates_[w].data();
+    history_type* const history = wall_history_[w].data();
+    const ContactLaw law = law_;
     vec3 wall_force = vec3::Zero();
     for (std::size_t c = begin; c < end; ++c) {
       const std::uint32_t i = candidates[c];
-      const double distance = wall.signed_distance(p.position[i]);
-      const pair_parameters& pp = pair_table_[p.material[i] * materials + wall.material];
-      const double ri = p.radius[i];
-      if (distance <= 0.0 || distance >= ri + law_.interaction_range(pp, ri, wall_radius)) {
+      const double distance = wall.signed_distance(position[i]);
+      const pair_parameters& pp = pair_table_[material[i] * materials + wall.material];
+      const double ri = radius[i];
+      if (distance <= 0.0 || distance >= ri + law.interaction_range(pp, ri, wall_radius)) {
         history[c] = history_type{};
         continue;
       }
-      const contact_kinematics kin =
-          make_wall_kinematics(wall.normal, ri - distance, ri, p.mass[i], p.moment_of_inertia[i],
-                               p.velocity[i], p.angular_velocity[i], wall.velocity, dt);
-      const contact_response r = law_(kin, pp, history[c]);
+      const contact_kinematics kin = make_wall_kinematics(p, i, wall.normal, ri - distance, wall.velocity, dt);
+      const contact_response r = law(kin, pp, history[c]);
       force[i] += r.force_on_i;
       torque[i] += r.torque_on_i;
       wall_force -= r.force_on_i;
@@ -642,8 +660,11 @@ class simulation {
   std::vector<plane> walls_;
   std::vector<history_type> pair_history_;     ///< aligned with search_.pairs()
   std::vector<history_type> carried_history_;  ///< scratch for the carry at rebuilds
-  std::vector<std::uint8_t> pair_touching_;    ///< aligned with the pairs: in reach last step
-  std::vector<std::uint8_t> carried_touching_;
+  // An enum, not uint8_t: a store through a character type may alias anything and would
+  // force every pointer of the pair loop to be reloaded.
+  enum class touch : std::uint8_t { no, yes };
+  std::vector<touch> pair_touching_;    ///< aligned with the pairs: in reach last step
+  std::vector<touch> carried_touching_;
   static constexpr double wall_radius = std::numeric_limits<double>::infinity();
   std::vector<std::vector<std::uint32_t>> wall_candidates_;  ///< [wall] sorted sphere indices
   std::vector<std::vector<history_type>> wall_history_;      ///< [wall], aligned with the candidates

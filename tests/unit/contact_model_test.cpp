@@ -8,8 +8,12 @@
 namespace {
 
 tilth::contact_kinematics sliding_contact() {
-  return tilth::make_wall_kinematics(tilth::vec3::UnitZ(), 1e-5, 1e-3, 1e-5, 4e-12, tilth::vec3(0.1, 0, -0.2),
-                                     tilth::vec3(0, 3, 0), tilth::vec3::Zero(), 1e-6);
+  // A 1 mm sphere of 1e-5 kg sliding and spinning on a wall with 10 um overlap.
+  tilth::particle_store p;
+  p.add_sphere({tilth::vec3(0, 0, 1e-3 - 1e-5), 1e-3, 0, tilth::vec3(0.1, 0, -0.2), tilth::vec3(0, 3, 0)},
+               1e-5 / (4.0 / 3.0 * M_PI * 1e-9));
+  p.spin_axis[0] = tilth::unit_spin(p.angular_velocity[0]);
+  return tilth::make_wall_kinematics(p, 0, tilth::vec3::UnitZ(), 1e-5, tilth::vec3::Zero(), 1e-6);
 }
 
 tilth::pair_parameters parameters() {
@@ -102,6 +106,7 @@ TEST_CASE("type A rolling torque: -mu_r F_n R_i w_i/|w_i| on each sphere, zero w
   CHECK(t.on_i.isApprox(tilth::vec3(0, -0.1 * 1.5 * k.lever_i, 0)));
   CHECK(t.on_j.norm() == 0.0);
   k.angular_velocity_i = tilth::vec3::Zero();
+  k.spin_axis_i = tilth::unit_spin(k.angular_velocity_i);
   CHECK(r(k, parameters(), n, none).on_i.norm() == 0.0);
 }
 

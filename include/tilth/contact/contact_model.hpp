@@ -58,6 +58,11 @@ class contact_model {
   using tangential_type = typename detail::find_role<roles::tangential, no_tangential, Parts...>::type;
   using rolling_type = typename detail::find_role<roles::rolling, no_rolling, Parts...>::type;
 
+  /// True when a part reads contact_kinematics::spin_axis_i/j (the engine then keeps them).
+  static constexpr bool needs_spin_axis =
+      requires { normal_type::needs_spin_axis; } || requires { tangential_type::needs_spin_axis; } ||
+      requires { rolling_type::needs_spin_axis; };
+
   struct history_type {
     [[no_unique_address]] typename normal_type::history normal{};
     [[no_unique_address]] typename tangential_type::history tangential{};

@@ -1,7 +1,10 @@
 #pragma once
 // Contact geometry computed once by the engine and read by every contact law (physics.md §0).
 // Laws never compute geometry themselves.
+#include <cmath>
+
 #include "tilth/core/inline.hpp"
+#include "tilth/core/particle_store.hpp"
 #include "tilth/core/vec3.hpp"
 
 namespace tilth {
@@ -17,56 +20,71 @@ struct contact_kinematics {
   double lever_j;             ///< c_j = R_j - delta/2 (0 for a wall)
   vec3 angular_velocity_i;
   vec3 angular_velocity_j;    ///< zero for a wall
+  vec3 spin_axis_i;           ///< w_i/|w_i| or zero; filled only for laws with needs_spin_axis
+  vec3 spin_axis_j;
   double moment_of_inertia_i;
   double moment_of_inertia_j; ///< 0 for a wall (no torque is applied to it)
   double time_step;
 };
 
-/// Sphere-sphere kinematics, given the centre distance already computed by the pair loop.
-/// v_t,c = v_t + n x (c_i w_i + c_j w_j) (physics.md §0).
-TILTH_INLINE contact_kinematics make_pair_kinematics(const vec3& normal, double distance, double radius_i,
-                                               double radius_j, double inverse_mass_i, double inverse_mass_j,
-                                               double inertia_i, double inertia_j,
-                                               const vec3& velocity_i, const vec3& velocity_j,
-                                               const vec3& omega_i, const vec3& omega_j, double dt) {
+/// w/|w|, or zero without spin.
+TILTH_INLINE vec3 unit_spin(const vec3& omega) {
+  const double spin_squared = omega.squaredNorm();
+  return spin_squared > 0.0 ? vec3(omega * (1.0 / std::sqrt(spin_squared))) : vec3(vec3::Zero());
+}
+
+/// Sphere-sphere kinematics of spheres i and j of the store, from the centre offset
+/// d = x_i - x_j and its length, already computed by the pair loop.
+/// v_t,c = v_t + n x (c_i w_i + c_j w_j) (physics.md §0). One reciprocal, which does not wait
+/// for |d|, gives R* = r_i r_j/(r_i + r_j) and m* = 1/(1/m_i + 1/m_j): the divider is the
+/// scarcest unit of the contact kernel.
+TILTH_INLINE contact_kinematics make_pair_kinematics(const particle_store& p, std::size_t i, std::size_t j,
+                                                     const vec3& offset, double distance, double dt) {
   contact_kinematics k;
-  k.normal = normal;
-  k.overlap = radius_i + radius_j - distance;
-  k.effective_radius = radius_i * radius_j / (radius_i + radius_j);
-  k.effective_mass = 1.0 / (inverse_mass_i + inverse_mass_j);
+  const double radius_i = p.radius[i], radius_j = p.radius[j];
+  const double radius_sum = radius_i + radius_j;
+  const double inverse_mass_sum = p.inverse_mass[i] + p.inverse_mass[j];
+  const double reciprocal = 1.0 / (radius_sum * inverse_mass_sum);
+  k.normal = offset * (1.0 / distance);
+  k.overlap = radius_sum - distance;
+  k.effective_radius = radius_i * radius_j * inverse_mass_sum * reciprocal;
+  k.effective_mass = radius_sum * reciprocal;
   k.lever_i = radius_i - 0.5 * k.overlap;
   k.lever_j = radius_j - 0.5 * k.overlap;
-  const vec3 relative = velocity_i - velocity_j;
-  k.normal_velocity = relative.dot(normal);
-  k.tangential_velocity = relative - k.normal_velocity * normal +
-                          normal.cross(k.lever_i * omega_i + k.lever_j * omega_j);
-  k.angular_velocity_i = omega_i;
-  k.angular_velocity_j = omega_j;
-  k.moment_of_inertia_i = inertia_i;
-  k.moment_of_inertia_j = inertia_j;
+  const vec3 relative = p.velocity[i] - p.velocity[j];
+  k.normal_velocity = relative.dot(k.normal);
+  k.tangential_velocity = relative - k.normal_velocity * k.normal +
+                          k.normal.cross(k.lever_i * p.angular_velocity[i] + k.lever_j * p.angular_velocity[j]);
+  k.angular_velocity_i = p.angular_velocity[i];
+  k.angular_velocity_j = p.angular_velocity[j];
+  k.spin_axis_i = p.spin_axis[i];
+  k.spin_axis_j = p.spin_axis[j];
+  k.moment_of_inertia_i = p.moment_of_inertia[i];
+  k.moment_of_inertia_j = p.moment_of_inertia[j];
   k.time_step = dt;
   return k;
 }
 
 /// Sphere-wall kinematics: the wall is body j with R_j, m_j -> infinity (R* = R_i, m* = m_i).
 /// `wall_velocity` is the wall's velocity at the contact point.
-TILTH_INLINE contact_kinematics make_wall_kinematics(const vec3& normal, double overlap, double radius,
-                                               double mass, double inertia, const vec3& velocity,
-                                               const vec3& omega, const vec3& wall_velocity,
-                                               double dt) {
+TILTH_INLINE contact_kinematics make_wall_kinematics(const particle_store& p, std::size_t i, const vec3& normal,
+                                                     double overlap, const vec3& wall_velocity, double dt) {
   contact_kinematics k;
+  const double radius = p.radius[i];
   k.normal = normal;
   k.overlap = overlap;
   k.effective_radius = radius;
-  k.effective_mass = mass;
+  k.effective_mass = p.mass[i];
   k.lever_i = radius - 0.5 * overlap;
   k.lever_j = 0.0;
-  const vec3 relative = velocity - wall_velocity;
+  const vec3 relative = p.velocity[i] - wall_velocity;
   k.normal_velocity = relative.dot(normal);
-  k.tangential_velocity = relative - k.normal_velocity * normal + normal.cross(k.lever_i * omega);
-  k.angular_velocity_i = omega;
+  k.tangential_velocity = relative - k.normal_velocity * normal + normal.cross(k.lever_i * p.angular_velocity[i]);
+  k.angular_velocity_i = p.angular_velocity[i];
   k.angular_velocity_j = vec3::Zero();
-  k.moment_of_inertia_i = inertia;
+  k.spin_axis_i = p.spin_axis[i];
+  k.spin_axis_j = vec3::Zero();
+  k.moment_of_inertia_i = p.moment_of_inertia[i];
   k.moment_of_inertia_j = 0.0;
   k.time_step = dt;
   return k;

@@ -39,6 +39,10 @@ class particle_store {
   std::vector<double> moment_of_inertia;  ///< solid sphere: 2/5 m r^2
   std::vector<double> inverse_mass;       ///< 1/m: the integrator multiplies, never divides
   std::vector<double> inverse_moment_of_inertia;
+  /// w/|w| at the half step the forces see (zero without spin). Maintained by the engine,
+  /// only for contact laws that declare `needs_spin_axis` (type A rolling friction): one
+  /// square root per sphere per step instead of two per contact.
+  std::vector<vec3> spin_axis;
   std::vector<material_id> material;
   std::vector<std::uint32_t> id;    ///< stable identity, survives reordering
   std::vector<std::uint32_t> body;  ///< owning clump, or no_body
@@ -58,6 +62,7 @@ class particle_store {
     position.push_back(s.position);
     velocity.push_back(s.velocity);
     angular_velocity.push_back(s.angular_velocity);
+    spin_axis.push_back(vec3::Zero());
     force.push_back(vec3::Zero());
     torque.push_back(vec3::Zero());
     radius.push_back(s.radius);

@@ -22,20 +22,21 @@ struct constant_torque {
 
   bool anti_reversal_limiter = false;
 
+  /// The engine fills contact_kinematics::spin_axis_i/j (w/|w| per sphere, once a step).
+  static constexpr bool needs_spin_axis = true;
+
   TILTH_INLINE rolling_torques operator()(const contact_kinematics& k, const pair_parameters& p,
                                           const normal_result& n, history&) const {
     const double magnitude_per_lever = p.rolling_friction * std::max(n.elastic_force, 0.0);
-    return {torque(k.angular_velocity_i, magnitude_per_lever * k.lever_i, k.moment_of_inertia_i, k.time_step),
-            torque(k.angular_velocity_j, magnitude_per_lever * k.lever_j, k.moment_of_inertia_j, k.time_step)};
+    return {torque(k.angular_velocity_i, k.spin_axis_i, magnitude_per_lever * k.lever_i, k.moment_of_inertia_i, k.time_step),
+            torque(k.angular_velocity_j, k.spin_axis_j, magnitude_per_lever * k.lever_j, k.moment_of_inertia_j, k.time_step)};
   }
 
  private:
-  [[nodiscard]] TILTH_INLINE vec3 torque(const vec3& omega, double magnitude, double inertia, double dt) const {
-    if (magnitude == 0.0) return vec3::Zero();
-    const double spin = omega.norm();
-    if (!(spin > 0.0)) return vec3::Zero();
-    if (anti_reversal_limiter) magnitude = std::min(magnitude, inertia * spin / dt);
-    return (-magnitude / spin) * omega;
+  [[nodiscard]] TILTH_INLINE vec3 torque(const vec3& omega, const vec3& axis, double magnitude, double inertia,
+                                         double dt) const {
+    if (anti_reversal_limiter) magnitude = std::min(magnitude, inertia * omega.dot(axis) / dt);
+    return -magnitude * axis;
   }
 };
 
