@@ -12,7 +12,8 @@ add_executable(tilth-tests
   validation/rolling_friction_test.cpp
   validation/statics_test.cpp
   validation/energy_test.cpp
-  validation/stability_test.cpp)
+  validation/stability_test.cpp
+  validation/determinism_test.cpp)
 target_link_libraries(tilth-tests PRIVATE tilth::tilth tilth_project_flags doctest::doctest)
 target_include_directories(tilth-tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 doctest_discover_tests(tilth-tests ADD_LABELS 1)

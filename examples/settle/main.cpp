@@ -61,10 +61,11 @@ int main(int argc, char** argv) {
     const auto at_rest = [&](const auto& s) {
       return until_rest && s.step_count() >= steps && s.kinetic_energy() < rest_energy * static_cast<double>(n);
     };
+    // Observed every sample_every steps; in between the engine fuses its passes.
     steps = sim.run(limit, [&](const auto& s) {
-      if (s.step_count() % sample_every == 0) sample(s);
+      sample(s);
       progress.update(s.step_count());
-    }, 1, [&](const auto& s) { return s.step_count() % sample_every == 0 && at_rest(s); });
+    }, sample_every, [&](const auto& s) { return at_rest(s); });
     const double loop_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     progress.update(limit);
     if (until_rest)

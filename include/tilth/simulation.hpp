@@ -21,6 +21,7 @@
 #include <cstdint>
 #include <limits>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -145,6 +146,12 @@ class simulation {
   std::uint64_t run(std::uint64_t steps, Observer&& observe = {}, std::uint64_t every = 1,
                     StopCondition&& stop = {}) {
     if (every == 0) throw parameter_error("observe every", 0.0, "[1, inf) steps");
+    // Nobody to call: one batch, so the passes over the spheres fuse across all steps.
+    if constexpr (std::is_same_v<std::decay_t<Observer>, null_observer> &&
+                  std::is_same_v<std::decay_t<StopCondition>, never_stop>) {
+      advance(steps);
+      return steps;
+    }
     std::uint64_t done = 0;
     while (done < steps) {
       const std::uint64_t batch = std::min(every - done % every, steps - done);
@@ -173,33 +180,39 @@ class simulation {
       accumulate_forces();
       forces_current_ = true;
     }
-    for_each_sphere([&p, g, dt](std::size_t i) {
+    // The drift also measures how far each sphere has moved since the neighbour list was
+    // built, in parallel, so no serial pass over all positions is needed each step.
+    const vec3* reference = list_size_ == p.size() ? search_.reference_positions() : nullptr;
+    displacement_squared_ = max_over_spheres([&p, g, dt, reference](std::size_t i) {
       Integrator::kick_drift(p, i, g, dt);
       if constexpr (spin_axis_needed) p.spin_axis[i] = unit_spin(p.angular_velocity[i]);
       p.force[i] = vec3::Zero();
       p.torque[i] = vec3::Zero();
-    });
+      return pass_maxima{0.0, reference ? (p.position[i] - reference[i]).squaredNorm() : 0.0};
+    }).displacement_squared;
     for (std::uint64_t s = 0; s < count; ++s) {
       advance_geometry(dt);
       accumulate_forces();
+      reference = list_size_ == p.size() ? search_.reference_positions() : nullptr;
       const bool last = s + 1 == count;
-      const double max_speed_squared = last
+      const pass_maxima maxima = last
           ? max_over_spheres([&p, g, dt](std::size_t i) {
               Integrator::kick(p, i, g, dt);
-              return p.velocity[i].squaredNorm();
+              return pass_maxima{p.velocity[i].squaredNorm(), 0.0};
             })
-          : max_over_spheres([&p, g, dt](std::size_t i) {
+          : max_over_spheres([&p, g, dt, reference](std::size_t i) {
               Integrator::kick(p, i, g, dt);
               const double speed_squared = p.velocity[i].squaredNorm();
               Integrator::kick_drift(p, i, g, dt);
               if constexpr (spin_axis_needed) p.spin_axis[i] = unit_spin(p.angular_velocity[i]);
               p.force[i] = vec3::Zero();
               p.torque[i] = vec3::Zero();
-              return speed_squared;
+              return pass_maxima{speed_squared, reference ? (p.position[i] - reference[i]).squaredNorm() : 0.0};
             });
+      if (!last) displacement_squared_ = maxima.displacement_squared;
       time_ += dt;
       ++step_count_;
-      check_runaway(max_speed_squared);
+      check_runaway(maxima.speed_squared);
     }
   }
 
@@ -296,7 +309,13 @@ class simulation {
   /// forces; gravity is the integrator's.
   void accumulate_forces() {
     particle_store& p = particles_;
-    if (search_.update(p, interaction_margin())) {
+    // The drift pass measured the displacement; without a measurement the search checks itself.
+    const bool measured = list_size_ == p.size() && search_.reference_positions() != nullptr;
+    const bool rebuilt = measured ? search_.update(p, interaction_margin(), displacement_squared_)
+                                  : search_.update(p, interaction_margin());
+    if (rebuilt) {
+      list_size_ = p.size();
+      displacement_squared_ = 0.0;
       check_domain();
       carry_history(search_.previous_pairs(), pair_history_, search_.pairs(), carried_history_);
       std::swap(pair_history_, carried_history_);
@@ -495,34 +514,53 @@ class simulation {
   }
 #endif
 
-  template <class F>
-  void for_each_sphere(F f) {
+  /// First sphere of part `part`: the pair-row split when it covers every sphere, so each
+  /// thread integrates the spheres whose forces it computed and their data stays in its cache.
+  [[nodiscard]] std::size_t part_begin(std::size_t part) const {
     const std::size_t n = particles_.size();
     const auto parts = static_cast<std::size_t>(settings_.threads);
-    for_each_part([f, n, parts](int part) mutable {
-      const std::size_t end = n * (static_cast<std::size_t>(part) + 1) / parts;
-      for (std::size_t i = n * static_cast<std::size_t>(part) / parts; i < end; ++i) f(i);
+    if (part >= parts) return n;
+    if (row_split_.size() == parts + 1 && row_split_.back() == n) return row_split_[part];
+    return n * part / parts;
+  }
+
+  const std::size_t* part_bounds() {
+    const auto parts = static_cast<std::size_t>(settings_.threads);
+    part_bounds_.resize(parts + 1);
+    for (std::size_t t = 0; t <= parts; ++t) part_bounds_[t] = part_begin(t);
+    return part_bounds_.data();
+  }
+
+  template <class F>
+  void for_each_sphere(F f) {
+    const std::size_t* b = part_bounds();
+    for_each_part([f, b](int part) mutable {
+      for (std::size_t i = b[part]; i < b[part + 1]; ++i) f(i);
     });
   }
 
-  /// Largest f(i) over the spheres, NaN if any f(i) is NaN.
+  struct pass_maxima {
+    double speed_squared = 0.0, displacement_squared = 0.0;
+  };
+  static pass_maxima larger(const pass_maxima& a, const pass_maxima& b) {
+    // Keeps a NaN (std::max would drop it).
+    const auto keep = [](double x, double y) { return (y > x || y != y) ? y : x; };
+    return {keep(a.speed_squared, b.speed_squared), keep(a.displacement_squared, b.displacement_squared)};
+  }
+
+  /// Largest f(i) over the spheres, component by component, NaN if any is NaN.
   template <class F>
-  double max_over_spheres(F f) {
-    const std::size_t n = particles_.size();
-    const auto parts = static_cast<std::size_t>(settings_.threads);
-    part_max_.assign(parts, 0.0);
-    double* part_max = part_max_.data();
-    for_each_part([f, n, parts, part_max](int part) mutable {
-      double m = 0.0;
-      const std::size_t end = n * (static_cast<std::size_t>(part) + 1) / parts;
-      for (std::size_t i = n * static_cast<std::size_t>(part) / parts; i < end; ++i) {
-        const double v = f(i);
-        m = (v > m || v != v) ? v : m;  // keeps a NaN (std::max would drop it)
-      }
+  pass_maxima max_over_spheres(F f) {
+    const std::size_t* b = part_bounds();
+    part_max_.assign(static_cast<std::size_t>(settings_.threads), pass_maxima{});
+    pass_maxima* part_max = part_max_.data();
+    for_each_part([f, b, part_max](int part) mutable {
+      pass_maxima m;
+      for (std::size_t i = b[part]; i < b[part + 1]; ++i) m = larger(m, f(i));
       part_max[part] = m;
     });
-    double m = 0.0;
-    for (double v : part_max_) m = (v > m || v != v) ? v : m;
+    pass_maxima m;
+    for (const pass_maxima& v : part_max_) m = larger(m, v);
     return m;
   }
 
@@ -676,7 +714,10 @@ class simulation {
   std::vector<ghost_buffer> part_ghost_;
   std::vector<contact_tally> part_contacts_;
   std::vector<vec3> part_wall_force_;           ///< [part][wall]
-  std::vector<double> part_max_;
+  std::vector<pass_maxima> part_max_;
+  std::vector<std::size_t> part_bounds_;
+  double displacement_squared_ = 0.0;  ///< largest squared drift since the list was built
+  std::size_t list_size_ = 0;          ///< spheres when the list was built
 
   double time_ = 0.0;
   std::uint64_t step_count_ = 0;

@@ -4,6 +4,12 @@
 //
 // NeighbourSearch concept, as the simulation sees it:
 //   bool update(const particle_store&, double margin)   rebuilds if needed; true if it did
+//   bool update(const particle_store&, double margin, double max_displacement_squared)
+//                                                       the same, told how far the spheres
+//                                                       moved since the last build (the engine
+//                                                       measures it in its drift pass)
+//   const vec3* reference_positions() const             positions at the last build, or null
+//                                                       when the list is rebuilt every step
 //   bool needs_rebuild(const particle_store&, double margin) const
 //   const pair_list& pairs() const                      pairs within R_i + R_j + margin (at least)
 //   const pair_list& previous_pairs() const             the list before the last rebuild
@@ -23,6 +29,10 @@ class rebuild_every_step {
     Finder::find_pairs(p, margin, current_);
     return true;
   }
+  bool update(const particle_store& p, double margin, double /*max_displacement_squared*/) {
+    return update(p, margin);
+  }
+  [[nodiscard]] const vec3* reference_positions() const noexcept { return nullptr; }
   [[nodiscard]] bool needs_rebuild(const particle_store&, double) const noexcept { return true; }
   [[nodiscard]] double skin() const noexcept { return 0.0; }
   [[nodiscard]] const pair_list& pairs() const noexcept { return current_; }

@@ -27,14 +27,21 @@ class verlet_list {
 
   bool update(const particle_store& p, double margin) {
     if (!needs_rebuild(p, margin)) return false;
-    std::swap(current_, previous_);
-    Finder::find_pairs(p, margin + skin_, current_);
-    reference_ = p.position;
-    built_margin_ = margin;
-    built_ = true;
-    ++builds_;
+    rebuild(p, margin);
     return true;
   }
+
+  /// The same, with the largest squared displacement since the last build measured by the
+  /// caller against reference_positions() (the engine does it in its parallel drift pass).
+  bool update(const particle_store& p, double margin, double max_displacement_squared) {
+    const bool stale = !built_ || p.size() != reference_.size() || margin != built_margin_;
+    if (!stale && !(max_displacement_squared > 0.25 * skin_ * skin_)) return false;
+    rebuild(p, margin);
+    return true;
+  }
+
+  /// Positions at the last build, or null before the first.
+  [[nodiscard]] const vec3* reference_positions() const noexcept { return built_ ? reference_.data() : nullptr; }
 
   [[nodiscard]] const pair_list& pairs() const noexcept { return current_; }
   [[nodiscard]] const pair_list& previous_pairs() const noexcept { return previous_; }
@@ -42,6 +49,15 @@ class verlet_list {
   [[nodiscard]] std::uint64_t builds() const noexcept { return builds_; }
 
  private:
+  void rebuild(const particle_store& p, double margin) {
+    std::swap(current_, previous_);
+    Finder::find_pairs(p, margin + skin_, current_);
+    reference_ = p.position;
+    built_margin_ = margin;
+    built_ = true;
+    ++builds_;
+  }
+
   double skin_;
   bool built_ = false;
   double built_margin_ = 0.0;
