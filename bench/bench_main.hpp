@@ -36,7 +36,12 @@ inline int run_benchmark(int argc, char** argv, lattice_benchmark_setup::kind ki
   app.add_option("--n", setup.n, "spheres per lattice edge, N = n^3");
   app.add_option("--steps", steps, "time steps (at least 2)")->check(CLI::Range(std::uint64_t{2}, std::uint64_t{1} << 40));
   app.add_option("--threads", setup.threads, "threads (OpenMP)");
+  std::string physics = "liggghts";
+  app.add_option("--conventions", physics,
+                 "liggghts (default: the decks' cdt rolling and |F_n| friction cap, the same physics) or tilth (EDEM type A)")
+      ->check(CLI::IsMember({"liggghts", "tilth"}));
   CLI11_PARSE(app, argc, argv);
+  setup.physics = physics == "liggghts" ? lattice_benchmark_setup::conventions::liggghts : lattice_benchmark_setup::conventions::edem;
   try {
     auto sim = make_lattice_benchmark(setup);
     const double n = static_cast<double>(sim.particles().size());
@@ -45,7 +50,8 @@ inline int run_benchmark(int argc, char** argv, lattice_benchmark_setup::kind ki
     sim.run(steps - 1);
     const double loop_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const double rate = n * static_cast<double>(steps - 1) / loop_s;
-    std::printf("benchmark=%s N=%.0f steps=%llu threads=%d\n", name, n, static_cast<unsigned long long>(steps), setup.threads);
+    std::printf("benchmark=%s N=%.0f steps=%llu threads=%d conventions=%s\n", name, n,
+                static_cast<unsigned long long>(steps), setup.threads, physics.c_str());
     std::printf("particle_steps_per_s=%.6e loop_s=%.4f coordination=%.4f rss_bytes_per_particle=%.1f\n", rate,
                 loop_s, sim.coordination_number(), peak_rss_bytes() / n);
   } catch (const std::exception& e) {

@@ -34,10 +34,14 @@ int main(int argc, char** argv) {
   app.add_option("--rest-energy", rest_energy,
                  "after --steps, keep going until the mean kinetic energy per sphere is below this (J); 0 = off");
   app.add_option("--max-steps", max_steps, "step limit with --rest-energy (default 2000000)");
+  bool liggghts = false;
+  app.add_flag("--liggghts-conventions", liggghts,
+               "LIGGGHTS' cdt rolling friction and |F_n| friction cap, as the benchmark decks (default: EDEM type A)");
   app.add_flag("--dense", dense, "start from the jammed lattice in a closed box (the 'dense' benchmark)");
   app.add_flag("--quiet", quiet, "no progress line");
   CLI11_PARSE(app, argc, argv);
   if (dense) setup.benchmark = tilth::lattice_benchmark_setup::kind::dense;
+  if (liggghts) setup.physics = tilth::lattice_benchmark_setup::conventions::liggghts;
   if (sample_every == 0) sample_every = 1;
 
   try {

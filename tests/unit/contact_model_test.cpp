@@ -110,4 +110,21 @@ TEST_CASE("type A rolling torque: -mu_r F_n R_i w_i/|w_i| on each sphere, zero w
   CHECK(r(k, parameters(), n, none).on_i.norm() == 0.0);
 }
 
+TEST_CASE("LIGGGHTS cdt rolling torque: mu_r F_el R* w_rel/|w_rel|, no torsion, opposite on j") {
+  tilth::constant_torque r;
+  r.form = tilth::constant_torque::convention::liggghts_cdt;
+  tilth::constant_torque::history none;
+  tilth::contact_kinematics k = sliding_contact();
+  k.effective_radius = 0.5e-3;  // two equal 1 mm spheres
+  k.angular_velocity_i = tilth::vec3(0, 4, 0);
+  k.angular_velocity_j = tilth::vec3(0, 1, 0);
+  const tilth::normal_result n{2.0, 1.5, 1e-4, 0.0};
+  const auto t = r(k, parameters(), n, none);
+  CHECK(t.on_i.isApprox(tilth::vec3(0, -0.1 * 1.5 * 0.5e-3, 0)));
+  CHECK(t.on_j.isApprox(-t.on_i));
+  k.angular_velocity_i = tilth::vec3(0, 0, 7);  // spin about the normal: torsion, no rolling torque
+  k.angular_velocity_j = tilth::vec3::Zero();
+  CHECK(r(k, parameters(), n, none).on_i.norm() == 0.0);
+}
+
 }  // TEST_SUITE

@@ -24,6 +24,10 @@ struct lattice_benchmark_setup {
   double velocity_amplitude = 0.05;    ///< m/s
   std::uint64_t seed = 15485863;
   int threads = 1;
+  /// tilth's defaults (EDEM type A rolling, Coulomb cap on the elastic normal force), or the
+  /// conventions of the LIGGGHTS decks (rolling_friction cdt, cap on |F_n|) for parity runs.
+  enum class conventions { edem, liggghts };
+  conventions physics = conventions::edem;
 };
 
 using lattice_benchmark_simulation = simulation<hertz_mindlin, no_bonds, velocity_verlet, verlet_list<linked_cell>>;
@@ -47,7 +51,12 @@ inline lattice_benchmark_simulation make_lattice_benchmark(const lattice_benchma
   settings.gravity = vec3(0.0, 0.0, -9.81);
   settings.domain_lower = vec3::Constant(-spacing);
   settings.domain_upper = vec3(edge + spacing, edge + spacing, height + 10.0 * spacing);
-  lattice_benchmark_simulation sim(materials, settings, hertz_mindlin{}, verlet_list<linked_cell>(0.2e-3));
+  hertz_mindlin law;
+  if (s.physics == lattice_benchmark_setup::conventions::liggghts) {
+    law.rolling().form = constant_torque::convention::liggghts_cdt;
+    law.tangential().friction_load = mindlin::coulomb_load::total_normal_magnitude;
+  }
+  lattice_benchmark_simulation sim(materials, settings, law, verlet_list<linked_cell>(0.2e-3));
 
   box_faces faces;
   faces.z_high = dense;
