@@ -36,6 +36,8 @@ inline int run_benchmark(int argc, char** argv, lattice_benchmark_setup::kind ki
   app.add_option("--n", setup.n, "spheres per lattice edge, N = n^3");
   app.add_option("--steps", steps, "time steps (at least 2)")->check(CLI::Range(std::uint64_t{2}, std::uint64_t{1} << 40));
   app.add_option("--threads", setup.threads, "threads (OpenMP)");
+  app.add_option("--sort-interval", setup.spatial_sort_interval,
+                 "neighbour-list builds between spatial sorts of the spheres (0 = never; default 10)");
   std::string physics = "liggghts";
   app.add_option("--conventions", physics,
                  "liggghts (default: the decks' cdt rolling and |F_n| friction cap, the same physics) or tilth (EDEM type A)")

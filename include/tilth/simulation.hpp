@@ -60,6 +60,10 @@ struct simulation_settings {
   /// Threads for the force and integration loops (OpenMP builds; 1 otherwise). Results are
   /// reproducible for a given thread count.
   int threads = 1;
+  /// Reorder the spheres along a space-filling (Morton) curve of cells every this many
+  /// neighbour-list builds, so that neighbours are near in memory (0 = never). Reordering
+  /// changes sphere indices; `particle_store::id` stays. History follows the spheres.
+  unsigned spatial_sort_interval = 0;
 };
 
 /// Observer that does nothing; stop condition that never stops.
@@ -322,6 +326,17 @@ class simulation {
       carry_history(search_.previous_pairs(), pair_touching_, search_.pairs(), carried_touching_);
       std::swap(pair_touching_, carried_touching_);
       wall_candidates_current_ = false;
+      if (settings_.spatial_sort_interval > 0 && ++builds_since_sort_ >= settings_.spatial_sort_interval) {
+        builds_since_sort_ = 0;
+        if (sort_spatially()) {
+          // Rebuild in the new order; history comes from the list remapped to it.
+          search_.update(p, interaction_margin(), std::numeric_limits<double>::infinity());
+          carry_history(sorted_pairs_, pair_history_, search_.pairs(), carried_history_);
+          std::swap(pair_history_, carried_history_);
+          carry_history(sorted_pairs_, pair_touching_, search_.pairs(), carried_touching_);
+          std::swap(pair_touching_, carried_touching_);
+        }
+      }
       split_rows();
     }
     if (!wall_candidates_current_ || walls_moved_half_skin()) update_wall_candidates();
@@ -629,6 +644,96 @@ class simulation {
     }
   }
 
+  // ---- spatial sorting ------------------------------------------------------------------
+
+  /// Reorders the spheres by the Morton code of their cell (cells of 2 R_max); remaps the
+  /// current pair list (into sorted_pairs_), its history and the wall candidates to the new
+  /// indices. Returns false if the order did not change.
+  bool sort_spatially() {
+    particle_store& p = particles_;
+    const std::size_t n = p.size();
+    if (n < 2) return false;
+    vec3 lo = p.position[0];
+    for (const vec3& x : p.position) lo = lo.cwiseMin(x);
+    const double cell = std::max(2.0 * largest_radius_, 1e-300);
+    const auto spread = [](std::uint64_t v) {  // 21 bits -> every third bit
+      v &= 0x1fffff;
+      v = (v | v << 32) & 0x1f00000000ffffULL;
+      v = (v | v << 16) & 0x1f0000ff0000ffULL;
+      v = (v | v << 8) & 0x100f00f00f00f00fULL;
+      v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
+      v = (v | v << 2) & 0x1249249249249249ULL;
+      return v;
+    };
+    std::vector<std::uint64_t> key(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const vec3 c = (p.position[i] - lo) / cell;
+      const auto coordinate = [&](int d) { return static_cast<std::uint64_t>(std::min(c[d], 2097151.0)); };
+      key[i] = spread(coordinate(0)) | spread(coordinate(1)) << 1 | spread(coordinate(2)) << 2;
+    }
+    std::vector<std::uint32_t> order(n);
+    for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<std::uint32_t>(i);
+    std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return key[a] < key[b]; });
+    bool identity = true;
+    for (std::size_t k = 0; k < n && identity; ++k) identity = order[k] == k;
+    if (identity) return false;
+    std::vector<std::uint32_t> new_index(n);
+    for (std::size_t k = 0; k < n; ++k) new_index[order[k]] = static_cast<std::uint32_t>(k);
+
+    const auto permute = [&](auto& values) {
+      std::remove_reference_t<decltype(values)> sorted(values.size());
+      for (std::size_t k = 0; k < n; ++k) sorted[k] = values[order[k]];
+      values.swap(sorted);
+    };
+    permute(p.position); permute(p.velocity); permute(p.angular_velocity); permute(p.force); permute(p.torque);
+    permute(p.radius); permute(p.mass); permute(p.moment_of_inertia); permute(p.inverse_mass);
+    permute(p.inverse_moment_of_inertia); permute(p.spin_axis); permute(p.material); permute(p.id); permute(p.body);
+
+    // The pair list in the new indices, rows sorted by partner, history alongside.
+    const pair_list& list = search_.pairs();
+    sorted_pairs_.clear(n);
+    std::vector<history_type> history;
+    std::vector<touch> touching;
+    history.reserve(list.size());
+    touching.reserve(list.size());
+    std::vector<std::uint32_t> row;
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::uint32_t i = order[k];
+      row.clear();
+      for (std::uint32_t e = list.row_start[i]; e < list.row_start[i + 1]; ++e) row.push_back(e);
+      std::sort(row.begin(), row.end(), [&](std::uint32_t a, std::uint32_t b) {
+        return new_index[list.partner[a]] < new_index[list.partner[b]];
+      });
+      for (std::uint32_t e : row) {
+        sorted_pairs_.partner.push_back(new_index[list.partner[e]]);
+        history.push_back(pair_history_[e]);
+        touching.push_back(pair_touching_[e]);
+      }
+      sorted_pairs_.close_row();
+    }
+    pair_history_.swap(history);
+    pair_touching_.swap(touching);
+
+    for (std::size_t w = 0; w < walls_.size(); ++w) {
+      std::vector<std::uint32_t>& candidates = wall_candidates_[w];
+      std::vector<std::uint32_t> slot(candidates.size());
+      for (std::size_t c = 0; c < slot.size(); ++c) slot[c] = static_cast<std::uint32_t>(c);
+      std::sort(slot.begin(), slot.end(), [&](std::uint32_t a, std::uint32_t b) {
+        return new_index[candidates[a]] < new_index[candidates[b]];
+      });
+      std::vector<std::uint32_t> remapped(slot.size());
+      std::vector<history_type> remapped_history(slot.size());
+      for (std::size_t c = 0; c < slot.size(); ++c) {
+        remapped[c] = new_index[candidates[slot[c]]];
+        remapped_history[c] = wall_history_[w][slot[c]];
+      }
+      candidates.swap(remapped);
+      wall_history_[w].swap(remapped_history);
+    }
+    wall_candidates_current_ = false;
+    return true;
+  }
+
   // Spheres that may touch a wall before the next neighbour rebuild: within reach plus the
   // skin (a sphere moves at most half a skin before the rebuild, a wall half a skin before
   // these lists are remade), sorted by index so history carries over by merge.
@@ -716,6 +821,8 @@ class simulation {
   std::vector<vec3> part_wall_force_;           ///< [part][wall]
   std::vector<pass_maxima> part_max_;
   std::vector<std::size_t> part_bounds_;
+  pair_list sorted_pairs_;             ///< the pair list remapped by the last spatial sort
+  unsigned builds_since_sort_ = 0;
   double displacement_squared_ = 0.0;  ///< largest squared drift since the list was built
   std::size_t list_size_ = 0;          ///< spheres when the list was built
 

@@ -1,14 +1,18 @@
 // Same input, same seed, same thread count -> the same output, bit for bit.
 #include <doctest/doctest.h>
 
+#include <vector>
+
 #include "tilth/scenario/lattice_benchmark.hpp"
 
 namespace {
 
-tilth::particle_store settle(int threads, std::uint64_t steps) {
+tilth::particle_store settle(int threads, std::uint64_t steps, unsigned sort_interval = 0, bool dense = false) {
   tilth::lattice_benchmark_setup setup;
   setup.n = 6;
+  if (dense) setup.benchmark = tilth::lattice_benchmark_setup::kind::dense;
   setup.threads = threads;
+  setup.spatial_sort_interval = sort_interval;
   auto sim = tilth::make_lattice_benchmark(setup);
   sim.run(steps);
   return sim.particles();
@@ -44,6 +48,35 @@ TEST_CASE("threads change only the summation order: positions agree to 1e-9 of a
 #else
   MESSAGE("built without OpenMP: one thread only");
 #endif
+}
+
+TEST_CASE("spatial sorting reorders the spheres but not the physics") {
+  // A sort at every neighbour build while spheres touch: contact history must follow its
+  // spheres to their new indices, or the forces - and so the states - would part.
+  //  * falling lattice: sorts land on builds with ~20 live pair and wall contacts, and with
+  //    at most two contacts a sphere the force sums do not depend on order: the states must
+  //    agree exactly (1e-15 m);
+  //  * jammed lattice (~6 contacts a sphere, tangential springs loaded): the summation order
+  //    changes, so the states part as much as a different thread count makes them (~2e-8 m
+  //    after 8000 steps): agreement within 1e-7 m.
+  for (const bool dense : {false, true}) {
+    CAPTURE(dense);
+    const tilth::particle_store sorted = settle(1, 8000, 1, dense);
+    const tilth::particle_store plain = settle(1, 8000, 0, dense);
+    REQUIRE(sorted.size() == plain.size());
+    std::vector<std::size_t> index_of_id(plain.size());
+    for (std::size_t i = 0; i < plain.size(); ++i) index_of_id[plain.id[i]] = i;
+    bool reordered = false;
+    double largest = 0.0;
+    for (std::size_t i = 0; i < sorted.size(); ++i) {
+      const std::size_t j = index_of_id[sorted.id[i]];
+      reordered = reordered || j != i;
+      largest = std::max(largest, (sorted.position[i] - plain.position[j]).norm());
+    }
+    MESSAGE("largest position difference, sorted vs not: " << largest << " m");
+    CHECK(reordered);
+    CHECK(largest < (dense ? 1e-7 : 1e-15));
+  }
 }
 
 TEST_CASE("threads outside the valid range are refused") {

@@ -28,6 +28,7 @@ struct lattice_benchmark_setup {
   /// conventions of the LIGGGHTS decks (rolling_friction cdt, cap on |F_n|) for parity runs.
   enum class conventions { edem, liggghts };
   conventions physics = conventions::edem;
+  unsigned spatial_sort_interval = 10;  ///< neighbour builds between spatial sorts (0 = never)
 };
 
 using lattice_benchmark_simulation = simulation<hertz_mindlin, no_bonds, velocity_verlet, verlet_list<linked_cell>>;
@@ -48,6 +49,7 @@ inline lattice_benchmark_simulation make_lattice_benchmark(const lattice_benchma
   simulation_settings settings;
   settings.time_step = s.time_step;
   settings.threads = s.threads;
+  settings.spatial_sort_interval = s.spatial_sort_interval;
   settings.gravity = vec3(0.0, 0.0, -9.81);
   settings.domain_lower = vec3::Constant(-spacing);
   settings.domain_upper = vec3(edge + spacing, edge + spacing, height + 10.0 * spacing);
