@@ -8,6 +8,7 @@ add_executable(tilth-tests
   unit/neighbour_search_test.cpp
   unit/parameter_error_test.cpp
   unit/io_test.cpp
+  unit/doe_test.cpp
   validation/hertz_impact_test.cpp
   validation/rolling_friction_test.cpp
   validation/statics_test.cpp
@@ -16,6 +17,7 @@ add_executable(tilth-tests
   validation/determinism_test.cpp)
 target_link_libraries(tilth-tests PRIVATE tilth::tilth tilth_project_flags doctest::doctest)
 target_include_directories(tilth-tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(tilth-tests PRIVATE TILTH_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 doctest_discover_tests(tilth-tests ADD_LABELS 1)
 
 # The programs answer --help and run one real case.
