@@ -13,6 +13,8 @@
 
 #include "tilth/doe/anova.hpp"
 #include "tilth/doe/plackett_burman.hpp"
+#include "tilth/doe/response_surface_designs.hpp"
+#include "tilth/doe/steepest_ascent.hpp"
 
 namespace {
 
@@ -133,6 +135,70 @@ TEST_CASE("replicated centre points give pure error and lack of fit that add up 
   const auto q = tilth::doe::analyze(d, y, tilth::doe::model_terms(2, tilth::doe::model_kind::quadratic), {"A", "B"});
   CHECK(*q.lack_of_fit->p_value > 0.05);  // and the quadratic model takes it up
   CHECK(q.terms[0].coefficient.value() == doctest::Approx(2.0).epsilon(0.02));
+}
+
+}  // TEST_SUITE
+
+TEST_SUITE("unit") {
+
+TEST_CASE("full factorials are orthogonal in standard order; Box-Behnken and CCD have the published run counts") {
+  const auto f = tilth::doe::full_factorial(3);
+  CHECK(f.rows() == 8);
+  CHECK((f.transpose() * f).isApprox(8.0 * Eigen::MatrixXd::Identity(3, 3)));
+  CHECK(f(0, 0) == -1.0);
+  CHECK(f(1, 0) == 1.0);  // A alternates fastest
+  CHECK(f(2, 1) == 1.0);
+  for (auto [k, edges] : {std::pair{3, 12}, std::pair{4, 24}, std::pair{5, 40}}) {
+    const auto b = tilth::doe::box_behnken(k, 5);
+    CHECK(b.rows() == edges + 5);
+    for (Eigen::Index c = 0; c < b.cols(); ++c) {
+      CHECK(b.col(c).sum() == 0.0);                                 // balanced
+      CHECK(b.col(c).cwiseAbs().sum() == doctest::Approx(edges / (k / 2.0)));  // each factor at +-1 in 4(k-1) runs
+    }
+    CHECK(b.cwiseAbs().rowwise().sum().head(edges).minCoeff() == 2.0);  // two factors at +-1 per edge run
+  }
+  CHECK_THROWS_AS(tilth::doe::box_behnken(6, 3), tilth::parameter_error);
+  const auto c = tilth::doe::central_composite(3, 6, tilth::doe::axial_distance::rotatable);
+  CHECK(c.rows() == 8 + 6 + 6);
+  CHECK(c.maxCoeff() == doctest::Approx(std::pow(8.0, 0.25)));  // alpha = 1.682 for k = 3
+  CHECK(tilth::doe::central_composite(3, 6, tilth::doe::axial_distance::face_centred).maxCoeff() == 1.0);
+  CHECK(tilth::doe::central_composite(3, 6, tilth::doe::axial_distance::inscribed).maxCoeff() == doctest::Approx(1.0));
+}
+
+TEST_CASE("a quadratic surface sampled on a Box-Behnken design is recovered exactly, with zero lack of fit") {
+  // y = 10 + 2A - 3B + C + 1.5AB - 2A^2 + 0.5C^2, three factors, 5 centre points.
+  const auto d = tilth::doe::box_behnken(3, 5);
+  Eigen::VectorXd y(d.rows());
+  for (Eigen::Index r = 0; r < d.rows(); ++r) {
+    const double a = d(r, 0), b = d(r, 1), c = d(r, 2);
+    y[r] = 10 + 2 * a - 3 * b + c + 1.5 * a * b - 2 * a * a + 0.5 * c * c + (r >= 12 ? 0.01 * (r - 14) : 0.0);
+  }
+  const auto fit = tilth::doe::analyze(d, y, tilth::doe::model_terms(3, tilth::doe::model_kind::quadratic), {"A", "B", "C"});
+  std::map<std::string, double> coefficient;
+  for (const auto& t : fit.terms) coefficient[t.source] = *t.coefficient;
+  CHECK(coefficient["A"] == doctest::Approx(2.0));
+  CHECK(coefficient["B"] == doctest::Approx(-3.0));
+  CHECK(coefficient["A*B"] == doctest::Approx(1.5));
+  CHECK(coefficient["A^2"] == doctest::Approx(-2.0).epsilon(0.01));
+  CHECK(coefficient["C^2"] == doctest::Approx(0.5).epsilon(0.05));
+  CHECK(fit.pure_error->df == 4);
+  CHECK(fit.lack_of_fit->df == 3);
+  CHECK(fit.r2 > 0.9999);
+}
+
+TEST_CASE("steepest ascent climbs a plane along its gradient; descent goes the other way") {
+  // Fitted first-order model y = 50 + 4 A - 2 B + 1 C: the path moves A by the step and
+  // B, C in proportion to their coefficients (Montgomery §11.2).
+  const auto path = tilth::doe::steepest_path({4.0, -2.0, 1.0}, 0, 1.0, 3);
+  REQUIRE(path.size() == 3);
+  CHECK(path[0][0] == doctest::Approx(1.0));
+  CHECK(path[0][1] == doctest::Approx(-0.5));
+  CHECK(path[0][2] == doctest::Approx(0.25));
+  CHECK(path[2][0] == doctest::Approx(3.0));
+  const auto down = tilth::doe::steepest_path({4.0, -2.0, 1.0}, 1, 0.5, 1, true);
+  CHECK(down[0][1] == doctest::Approx(0.5));  // descent: B (negative coefficient) goes up
+  CHECK(down[0][0] == doctest::Approx(-1.0));
+  CHECK_THROWS_AS(tilth::doe::steepest_path({0.0, 1.0}, 0, 1.0, 2), tilth::parameter_error);
 }
 
 }  // TEST_SUITE

@@ -60,6 +60,9 @@ inline double residual_sum_of_squares(const Eigen::MatrixXd& x, const Eigen::Vec
   return (y - x * qr.solve(y)).squaredNorm();
 }
 
+/// Sums of squares found as differences can come out a rounding error below zero.
+inline double non_negative(double sum_of_squares) { return sum_of_squares > 0.0 ? sum_of_squares : 0.0; }
+
 inline void set_f(anova_row& row, double residual_mean_square, int residual_df) {
   row.mean_square = row.df > 0 ? row.sum_of_squares / row.df : 0.0;
   if (residual_df <= 0 || row.df <= 0 || !(residual_mean_square > 0.0)) return;
@@ -101,7 +104,7 @@ inline anova_table analyze(const Eigen::MatrixXd& design, const Eigen::VectorXd&
   const double ms_residual = out.residual.mean_square;
   out.cor_total = detail::make_row("Cor Total", ss_total, static_cast<int>(n - 1));
   out.cor_total.mean_square = ss_total / static_cast<double>(n - 1);
-  out.model = detail::make_row("Model", ss_total - ss_residual, static_cast<int>(p - 1));
+  out.model = detail::make_row("Model", detail::non_negative(ss_total - ss_residual), static_cast<int>(p - 1));
   detail::set_f(out.model, ms_residual, df_residual);
 
   // (X^T X)^{-1} for standard errors and leverages.
@@ -114,7 +117,7 @@ inline anova_table analyze(const Eigen::MatrixXd& design, const Eigen::VectorXd&
     const auto column = static_cast<Eigen::Index>(t) + 1;
     Eigen::MatrixXd reduced(n, p - 1);
     reduced << x.leftCols(column), x.rightCols(p - column - 1);
-    anova_row row = detail::make_row(term_name(terms[t], factor_names), detail::residual_sum_of_squares(reduced, response) - ss_residual, 1);
+    anova_row row = detail::make_row(term_name(terms[t], factor_names), detail::non_negative(detail::residual_sum_of_squares(reduced, response) - ss_residual), 1);
     detail::set_f(row, ms_residual, df_residual);
     row.coefficient = out.coefficients[column];
     if (df_residual > 0) {
@@ -148,7 +151,7 @@ inline anova_table analyze(const Eigen::MatrixXd& design, const Eigen::VectorXd&
     out.pure_error->mean_square = ss_pure / df_pure;
     const int df_lack = df_residual - df_pure;
     if (df_lack > 0) {
-      out.lack_of_fit = detail::make_row("Lack of Fit", ss_residual - ss_pure, df_lack);
+      out.lack_of_fit = detail::make_row("Lack of Fit", detail::non_negative(ss_residual - ss_pure), df_lack);
       detail::set_f(*out.lack_of_fit, out.pure_error->mean_square, df_pure);
     }
   }
