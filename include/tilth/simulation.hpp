@@ -388,17 +388,25 @@ class simulation {
     bonds_.add_forces(*this);
   }
 
+  /// The arrays the contact loops read and write, as local pointers: the compiler then knows
+  /// that storing a force cannot move an array, and keeps the pointers in registers.
+  struct sphere_arrays {
+    vec3* force;
+    vec3* torque;
+    const vec3* position;
+    const double* radius;
+    const material_id* material;
+  };
+  sphere_arrays hot_arrays() {
+    particle_store& p = particles_;
+    return {p.force.data(), p.torque.data(), p.position.data(), p.radius.data(), p.material.data()};
+  }
+
   /// The pair loop over rows [begin, end): forces on spheres in [begin, end) go straight to
   /// the spheres, on partners outside to `ghost`. Returns the number of touching pairs.
   std::size_t pair_rows(std::uint32_t begin, std::uint32_t end, ghost_buffer& ghost) {
-    // Every array through a local pointer: the compiler then knows that storing a force
-    // cannot move an array, and keeps the pointers in registers.
     particle_store& p = particles_;
-    vec3* const force = p.force.data();
-    vec3* const torque = p.torque.data();
-    const vec3* const position = p.position.data();
-    const double* const radius = p.radius.data();
-    const material_id* const material = p.material.data();
+    const auto [force, torque, position, radius, material] = hot_arrays();
     const pair_parameters* const table = pair_table_.data();
     const pair_list& list = search_.pairs();
     const std::uint32_t* const row_start = list.row_start.data();
@@ -457,11 +465,7 @@ class simulation {
   /// Wall w against its candidates [begin, end); returns the force the spheres put on it.
   vec3 wall_range(std::size_t w, std::size_t begin, std::size_t end, std::size_t& contact_count) {
     particle_store& p = particles_;
-    vec3* const force = p.force.data();
-    vec3* const torque = p.torque.data();
-    const vec3* const position = p.position.data();
-    const double* const radius = p.radius.data();
-    const material_id* const material = p.material.data();
+    const auto [force, torque, position, radius, material] = hot_arrays();
     std::size_t contacts = 0;
     const double dt = settings_.time_step;
     const std::size_t materials = materials_.size();
