@@ -188,11 +188,7 @@ class simulation {
     // built, in parallel, so no serial pass over all positions is needed each step.
     const vec3* reference = list_size_ == p.size() ? search_.reference_positions() : nullptr;
     displacement_squared_ = max_over_spheres([&p, g, dt, reference](std::size_t i) {
-      Integrator::kick_drift(p, i, g, dt);
-      if constexpr (spin_axis_needed) p.spin_axis[i] = unit_spin(p.angular_velocity[i]);
-      p.force[i] = vec3::Zero();
-      p.torque[i] = vec3::Zero();
-      return pass_maxima{0.0, reference ? (p.position[i] - reference[i]).squaredNorm() : 0.0};
+      return pass_maxima{0.0, open_step(p, i, g, dt, reference)};
     }).displacement_squared;
     for (std::uint64_t s = 0; s < count; ++s) {
       advance_geometry(dt);
@@ -207,11 +203,7 @@ class simulation {
           : max_over_spheres([&p, g, dt, reference](std::size_t i) {
               Integrator::kick(p, i, g, dt);
               const double speed_squared = p.velocity[i].squaredNorm();
-              Integrator::kick_drift(p, i, g, dt);
-              if constexpr (spin_axis_needed) p.spin_axis[i] = unit_spin(p.angular_velocity[i]);
-              p.force[i] = vec3::Zero();
-              p.torque[i] = vec3::Zero();
-              return pass_maxima{speed_squared, reference ? (p.position[i] - reference[i]).squaredNorm() : 0.0};
+              return pass_maxima{speed_squared, open_step(p, i, g, dt, reference)};
             });
       if (!last) displacement_squared_ = maxima.displacement_squared;
       time_ += dt;
@@ -299,6 +291,18 @@ class simulation {
     std::vector<vec3> force, torque;
     std::uint32_t low = std::numeric_limits<std::uint32_t>::max(), high = 0;
   };
+
+  /// The opening half of a step for sphere i: kick and drift, the spin axis for laws that
+  /// read it, cleared forces; returns the squared drift since the list was built (0 without
+  /// reference positions).
+  TILTH_INLINE static double open_step(particle_store& p, std::size_t i, const vec3& g, double dt,
+                                       const vec3* reference) {
+    Integrator::kick_drift(p, i, g, dt);
+    if constexpr (spin_axis_needed) p.spin_axis[i] = unit_spin(p.angular_velocity[i]);
+    p.force[i] = vec3::Zero();
+    p.torque[i] = vec3::Zero();
+    return reference ? (p.position[i] - reference[i]).squaredNorm() : 0.0;
+  }
 
   void clear_force(std::size_t i) {
     particles_.force[i] = vec3::Zero();
