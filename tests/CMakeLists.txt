@@ -9,6 +9,8 @@ add_executable(tilth-tests
   unit/parameter_error_test.cpp
   unit/io_test.cpp
   unit/doe_test.cpp
+  unit/doe_designs_test.cpp
+  unit/doe_surface_test.cpp
   validation/hertz_impact_test.cpp
   validation/rolling_friction_test.cpp
   validation/statics_test.cpp

@@ -157,7 +157,7 @@ TEST_CASE("full factorials are orthogonal in standard order; Box-Behnken and CCD
     }
     CHECK(b.cwiseAbs().rowwise().sum().head(edges).minCoeff() == 2.0);  // two factors at +-1 per edge run
   }
-  CHECK_THROWS_AS(tilth::doe::box_behnken(6, 3), tilth::parameter_error);
+  CHECK_THROWS_AS(tilth::doe::box_behnken(2, 3), tilth::parameter_error);
   const auto c = tilth::doe::central_composite(3, 6, tilth::doe::axial_distance::rotatable);
   CHECK(c.rows() == 8 + 6 + 6);
   CHECK(c.maxCoeff() == doctest::Approx(std::pow(8.0, 0.25)));  // alpha = 1.682 for k = 3

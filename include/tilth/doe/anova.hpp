@@ -40,6 +40,7 @@ struct anova_table {
   double adeq_precision = 0.0, std_dev = 0.0, mean = 0.0, cv_percent = 0.0;
   std::optional<double> t_limit;  ///< t(0.975, residual df); none without residual df
   Eigen::VectorXd coefficients;   ///< intercept first, then the terms
+  Eigen::MatrixXd covariance;     ///< of the coefficients, MS_residual (X^T X)^-1; empty without residual df
 };
 
 namespace detail {
@@ -110,6 +111,7 @@ inline anova_table analyze(const Eigen::MatrixXd& design, const Eigen::VectorXd&
   // (X^T X)^{-1} for standard errors and leverages.
   const Eigen::MatrixXd xtx_inverse = (x.transpose() * x).inverse();
   if (df_residual > 0) {
+    out.covariance = ms_residual * xtx_inverse;
     const boost::math::students_t t_distribution(df_residual);
     out.t_limit = boost::math::quantile(t_distribution, 0.975);
   }
