@@ -6,3 +6,4 @@ endfunction()
 
 tilth_program(tilth-impact impact/main.cpp)
 tilth_program(tilth-settle settle/main.cpp)
+tilth_program(tilth-doe doe/main.cpp)

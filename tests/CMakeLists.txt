@@ -34,6 +34,25 @@ if(TILTH_BUILD_EXAMPLES)
   add_test(NAME program.tilth-settle.help COMMAND tilth-settle --help)
   add_test(NAME program.tilth-settle.small COMMAND tilth-settle --n 5 --steps 2000 --quiet --out ${CMAKE_CURRENT_BINARY_DIR}/settle-small)
   set_tests_properties(program.tilth-settle.small PROPERTIES PASS_REGULAR_EXPRESSION "final coordination number")
+  # tilth-doe: the study's Table 3 design and Table 4 ANOVA through the command line.
+  add_test(NAME program.tilth-doe.help COMMAND tilth-doe --help)
+  add_test(NAME program.tilth-doe.design-pb20 COMMAND tilth-doe design pb --factors 12 --runs 20)
+  set_tests_properties(program.tilth-doe.design-pb20 PROPERTIES PASS_REGULAR_EXPRESSION
+                       "run,A,B,C,D,E,F,G,H,J,K,L,M\n1,1,1,-1,-1,1,1,1,1,-1,1,-1,1\n")
+  add_test(NAME program.tilth-doe.analyze-table3 COMMAND tilth-doe analyze --input ${CMAKE_CURRENT_SOURCE_DIR}/data/pb_compression_table3.csv
+           --response compression_force_N --model linear --json)
+  set_tests_properties(program.tilth-doe.analyze-table3 PROPERTIES PASS_REGULAR_EXPRESSION
+                       "\"model\": {[^}]*\"f_value\": 10\\.10[0-4][^}]*\"p_value\": 0\\.002[56]")
+  add_test(NAME program.tilth-doe.bbd-optimum COMMAND tilth-doe optimize --input ${CMAKE_CURRENT_SOURCE_DIR}/data/bbd_viscosity_myers_montgomery_ex7_5.csv
+           --response viscosity --factor-columns A,B,C --maximize)
+  # Analytic optimum of the fitted surface on the face B = 1, C = -1: A = -12/14.75.
+  set_tests_properties(program.tilth-doe.bbd-optimum PROPERTIES PASS_REGULAR_EXPRESSION "\n1,-0\\.81355[89][0-9]*,1,-1,68\\.381")
+  add_test(NAME program.tilth-doe.malformed-csv
+           COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:tilth-doe>;analyze;--input;${CMAKE_CURRENT_SOURCE_DIR}/data/malformed_runs.csv;--response;y"
+                   -DEXPECT_RC=2 "-DEXPECT_STDERR=row 3 \\(line 4\\), column 'B'" -P ${CMAKE_CURRENT_SOURCE_DIR}/programs/expect_exit.cmake)
+  add_test(NAME program.tilth-doe.too-few-runs
+           COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:tilth-doe>;analyze;--input;${CMAKE_CURRENT_SOURCE_DIR}/data/bbd_viscosity_myers_montgomery_ex7_5.csv;--response;viscosity;--factor-columns;A,B,C;--terms;A,B,C,A*B,A*C,B*C,A^2,B^2,C^2,A*B*C,A^2*B,A^2*C,A*B^2,B^2*C,A*C^2,B*C^2"
+                   -DEXPECT_RC=2 "-DEXPECT_STDERR=15 runs are fewer than the 17 coefficients" -P ${CMAKE_CURRENT_SOURCE_DIR}/programs/expect_exit.cmake)
 endif()
 
 # A host project finds the installed package and builds against tilth::tilth.

@@ -8,9 +8,10 @@
 // maximise or minimise is optimised directly (its desirability saturates at U and would stop
 // short of the true optimum). Where D = 0 the search follows the distance back into the
 // acceptable ranges, so a start outside them still finds its way.
-// Search: bounded Nelder-Mead (vertices clamped to the box) from the centre, the corners'
-// neighbourhood and seeded random starts, each restarted once from its end point; the ends are
-// clustered and the distinct solutions listed best first.
+// Search: bounded Nelder-Mead (vertices clamped to the box) from the centre and
+// seeded random starts, each restarted once from its end point and polished by projected
+// gradient ascent (a simplex can stall on a face of the box); the ends are clustered and the
+// distinct solutions listed best first.
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
@@ -127,6 +128,29 @@ Eigen::VectorXd nelder_mead_in_box(const Objective& f, Eigen::VectorXd start, do
   return v[static_cast<std::size_t>(std::max_element(fv.begin(), fv.end()) - fv.begin())];
 }
 
+/// Projected gradient ascent (central differences, backtracking): takes a Nelder-Mead end that
+/// stalled on a face of the box to the optimum along that face. Only ever accepts improvements.
+template <class Objective>
+Eigen::VectorXd polish_in_box(const Objective& f, Eigen::VectorXd x) {
+  const auto k = x.size();
+  double value = f(x), step = 0.1;
+  for (int iteration = 0; iteration < 2000 && step > 1e-13; ++iteration) {
+    Eigen::VectorXd gradient(k);
+    for (Eigen::Index i = 0; i < k; ++i) {
+      Eigen::VectorXd up = x, down = x;
+      up[i] = std::min(1.0, x[i] + 1e-7);
+      down[i] = std::max(-1.0, x[i] - 1e-7);
+      gradient[i] = (f(up) - f(down)) / (up[i] - down[i]);
+    }
+    if (!(gradient.norm() > 0.0)) break;
+    const Eigen::VectorXd trial = (x + step * gradient / gradient.norm()).cwiseMax(-1.0).cwiseMin(1.0);
+    const double trial_value = f(trial);
+    if (trial_value > value) { x = trial; value = trial_value; step *= 1.5; }
+    else step *= 0.5;
+  }
+  return x;
+}
+
 }  // namespace detail
 
 /// The distinct optima of the combined goal in the coded box, best first.
@@ -174,6 +198,7 @@ inline std::vector<optimum> optimize(const std::vector<fitted_response>& respons
   for (const auto& s : starts) {
     Eigen::VectorXd x = detail::nelder_mead_in_box(objective, s, 0.25);
     x = detail::nelder_mead_in_box(objective, x, 0.05);
+    x = detail::polish_in_box(objective, x);
     ends.push_back({x, objective(x)});
   }
   std::stable_sort(ends.begin(), ends.end(), [](const end_point& a, const end_point& b) { return a.value > b.value; });
