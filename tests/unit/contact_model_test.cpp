@@ -70,7 +70,7 @@ TEST_CASE("Mindlin: sliding force sits on the Coulomb cap - the cap load is sele
   tilth::mindlin::history h;
   const auto k = sliding_contact();
   const auto p = parameters();
-  const tilth::normal_result n{2.0, 1.5, std::sqrt(1e-3 * 1e-5), 0.0};
+  const tilth::normal_result n{2.0, 1.5, std::sqrt(1e-3 * 1e-5), 0.0, 1.5};
   tilth::vec3 f;
   for (int step = 0; step < 2000; ++step) f = t(k, p, n, h);  // long enough to reach gross sliding
   CHECK(f.norm() == doctest::Approx(0.4 * 1.5));
@@ -85,7 +85,7 @@ TEST_CASE("Mindlin history: projection removes the normal part - rescaling keeps
   tilth::mindlin t;
   auto k = sliding_contact();
   k.tangential_velocity = tilth::vec3::Zero();
-  const tilth::normal_result n{10.0, 10.0, std::sqrt(1e-8), 0.0};
+  const tilth::normal_result n{10.0, 10.0, std::sqrt(1e-8), 0.0, 10.0};
   const auto p = parameters();
   tilth::mindlin::history h;
   h.displacement = tilth::vec3(3e-7, 0, 4e-7);
@@ -101,7 +101,7 @@ TEST_CASE("type A rolling torque: -mu_r F_n R_i w_i/|w_i| on each sphere, zero w
   tilth::constant_torque r;
   tilth::constant_torque::history none;
   auto k = sliding_contact();
-  const tilth::normal_result n{2.0, 1.5, 1e-4, 0.0};
+  const tilth::normal_result n{2.0, 1.5, 1e-4, 0.0, 1.5};
   const auto t = r(k, parameters(), n, none);
   CHECK(t.on_i.isApprox(tilth::vec3(0, -0.1 * 1.5 * k.lever_i, 0)));
   CHECK(t.on_j.norm() == 0.0);
@@ -118,7 +118,7 @@ TEST_CASE("LIGGGHTS cdt rolling torque: mu_r F_el R* w_rel/|w_rel|, no torsion, 
   k.effective_radius = 0.5e-3;  // two equal 1 mm spheres
   k.angular_velocity_i = tilth::vec3(0, 4, 0);
   k.angular_velocity_j = tilth::vec3(0, 1, 0);
-  const tilth::normal_result n{2.0, 1.5, 1e-4, 0.0};
+  const tilth::normal_result n{2.0, 1.5, 1e-4, 0.0, 1.5};
   const auto t = r(k, parameters(), n, none);
   CHECK(t.on_i.isApprox(tilth::vec3(0, -0.1 * 1.5 * 0.5e-3, 0)));
   CHECK(t.on_j.isApprox(-t.on_i));

@@ -16,6 +16,9 @@ struct normal_result {
   double elastic_force = 0.0;   ///< elastic (Hertz) part, N
   double contact_radius = 0.0;  ///< a; Hertz: sqrt(R* delta). The Mindlin stiffness uses it.
   double damping_root = 0.0;    ///< sqrt(a m*): dashpot = per-pair constant x this
+  /// The normal force that caps friction and rolling resistance (>= 0): F_el for Hertz; for
+  /// JKR the repulsive term (EDEM) or |F_el + 2 F_pulloff| (LAMMPS, Thornton 1991).
+  double friction_normal_force = 0.0;
 };
 
 /// Torques of a rolling-resistance part on i and on j.

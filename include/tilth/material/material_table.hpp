@@ -18,6 +18,8 @@ struct interaction {
   std::optional<double> restitution;
   std::optional<double> static_friction;
   std::optional<double> rolling_friction;
+  std::optional<double> surface_energy = std::nullopt;         ///< JKR gamma (EDEM convention), J/m^2
+  std::optional<double> rolling_damping_ratio = std::nullopt;  ///< EPSD eta_r
 };
 
 class material_table {
@@ -55,6 +57,8 @@ class material_table {
     if (v.restitution) validate_restitution(*v.restitution);
     if (v.static_friction) validate_friction("static_friction", *v.static_friction);
     if (v.rolling_friction) validate_friction("rolling_friction", *v.rolling_friction);
+    if (v.surface_energy) check::non_negative("surface_energy", *v.surface_energy);
+    if (v.rolling_damping_ratio) check::non_negative("rolling_damping_ratio", *v.rolling_damping_ratio);
     at(a, b) = v;
     at(b, a) = v;
   }
@@ -63,6 +67,12 @@ class material_table {
   [[nodiscard]] const material& operator[](material_id m) const { return materials_.at(m); }
 
   /// The resolved parameters of the pair (a, b).
+  /// Defaults for the JKR surface energy (J/m^2) and the EPSD rolling damping ratio.
+  void set_default_cohesion(double surface_energy, double rolling_damping_ratio = 0.0) {
+    default_.surface_energy = check::non_negative("surface_energy", surface_energy);
+    default_.rolling_damping_ratio = check::non_negative("rolling_damping_ratio", rolling_damping_ratio);
+  }
+
   [[nodiscard]] pair_parameters resolve(material_id a, material_id b) const {
     require_id(a);
     require_id(b);
@@ -71,11 +81,14 @@ class material_table {
     if (ma.rigid() && mb.rigid())
       throw parameter_error("material pair", ma.name + "-" + mb.name, "at most one rigid material");
     const interaction& o = overrides_[a * size() + b];
-    return make_pair_parameters(1.0 / (normal_compliance(ma) + normal_compliance(mb)),
-                                1.0 / (shear_compliance(ma) + shear_compliance(mb)),
-                                o.restitution.value_or(*default_.restitution),
-                                o.static_friction.value_or(*default_.static_friction),
-                                o.rolling_friction.value_or(*default_.rolling_friction));
+    pair_parameters p = make_pair_parameters(1.0 / (normal_compliance(ma) + normal_compliance(mb)),
+                                             1.0 / (shear_compliance(ma) + shear_compliance(mb)),
+                                             o.restitution.value_or(*default_.restitution),
+                                             o.static_friction.value_or(*default_.static_friction),
+                                             o.rolling_friction.value_or(*default_.rolling_friction));
+    p.surface_energy = o.surface_energy.value_or(*default_.surface_energy);
+    p.rolling_damping_ratio = o.rolling_damping_ratio.value_or(*default_.rolling_damping_ratio);
+    return p;
   }
 
  private:
@@ -101,7 +114,7 @@ class material_table {
 
   std::vector<material> materials_;
   std::vector<interaction> overrides_;
-  interaction default_{0.5, 0.5, 0.0};
+  interaction default_{0.5, 0.5, 0.0, 0.0, 0.0};
 };
 
 }  // namespace tilth

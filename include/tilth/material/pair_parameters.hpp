@@ -18,6 +18,10 @@ struct pair_parameters {
   double tangential_damping_per_root = 0.0;
   double static_friction = 0.0;
   double rolling_friction = 0.0;
+  /// JKR surface energy gamma per surface, EDEM convention (work of adhesion w = 2 gamma), J/m^2.
+  double surface_energy = 0.0;
+  /// EPSD (type C) rolling viscous damping ratio eta_r.
+  double rolling_damping_ratio = 0.0;
 };
 
 /// -2 sqrt(5/6) ln e / sqrt(ln^2 e + pi^2), EDEM's restitution damping factor (physics.md §1.2).

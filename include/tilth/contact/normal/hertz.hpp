@@ -36,7 +36,7 @@ struct hertz {
     const double damping = -p.normal_damping_per_root * damping_root * k.normal_velocity;
     double total = elastic + damping;
     if (damping_tension == tension::clamped) total = std::max(total, 0.0);
-    return {total, elastic, contact_radius, damping_root};
+    return {total, elastic, contact_radius, damping_root, elastic};
   }
 };
 

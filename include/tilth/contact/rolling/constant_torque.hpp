@@ -3,7 +3,8 @@
 //   tau_i = -mu_r F_n R_i w_i/|w_i|, applied to each sphere with its own lever arm
 //   (centre to contact point, R_i - delta/2) and its own angular velocity, not the relative
 //   one (LIGGGHTS cdt uses R* and w_i - w_j: about half the torque for equal spheres).
-// F_n is the elastic normal force (EDEM does not say; the elastic part cannot go negative).
+// F_n is the elastic normal force (EDEM does not say; the elastic part cannot go negative);
+// with JKR, the law's friction_normal_force.
 // Optional anti-reversal limiter (physics.md §2.5): |tau| <= I |w| / dt, so the torque alone
 // cannot reverse the spin within one step (damps the chatter of a sphere at rest). Off by
 // default for EDEM parity; type A only.
@@ -34,7 +35,7 @@ struct constant_torque {
 
   TILTH_INLINE rolling_torques operator()(const contact_kinematics& k, const pair_parameters& p,
                                           const normal_result& n, history&) const {
-    const double magnitude_per_lever = p.rolling_friction * std::max(n.elastic_force, 0.0);
+    const double magnitude_per_lever = p.rolling_friction * std::max(n.friction_normal_force, 0.0);
     if (form == convention::liggghts_cdt) {
       vec3 relative = k.angular_velocity_i - k.angular_velocity_j;
       relative -= relative.dot(k.normal) * k.normal;  // no torsion (torsionTorque off)

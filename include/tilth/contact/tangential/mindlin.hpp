@@ -10,7 +10,8 @@
 //   project_and_rescale: keep |xi| while projecting (Luding 2008 eq. 17, LAMMPS) so a contact
 //     that rolls around a partner keeps its stored elastic energy.
 // Coulomb load (physics.md §1.3, "what caps the friction"):
-//   elastic_normal (default): mu * F_el. Over one contact the restitution damping impulse
+//   elastic_normal (default): mu * F_el (the normal law's friction_normal_force: for JKR
+//     its repulsive term, or |F + 2 F_pulloff|). Over one contact the restitution damping impulse
 //     integrates to zero, so this gives the rigid-body friction impulse exactly;
 //   total_normal_positive: mu * max(F_n, 0);  total_normal_magnitude: mu * |F_n| (LIGGGHTS).
 #include <algorithm>
@@ -71,7 +72,7 @@ struct mindlin {
       case coulomb_load::total_normal_magnitude: return std::abs(n.force);
       case coulomb_load::elastic_normal: break;
     }
-    return std::max(n.elastic_force, 0.0);
+    return std::max(n.friction_normal_force, 0.0);
   }
 };
 

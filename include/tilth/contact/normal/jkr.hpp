@@ -1,0 +1,129 @@
+#pragma once
+// JKR cohesion as EDEM's "Hertz-Mindlin with JKR Cohesion" (physics.md §3.2), gamma the
+// surface energy per surface (work of adhesion w = 2 gamma):
+//   F_el(a) = (4 E*/(3 R*)) a^3 - 4 sqrt(pi gamma E*) a^{3/2},
+//   delta(a) = a^2/R* - 2 sqrt(pi gamma a / E*).
+// The contact radius comes from the overlap on the stable (large-a) branch: with s = sqrt(a),
+// s^4 - 2 c R* s - R* delta = 0 (c = sqrt(pi gamma / E*)), a convex quartic in s solved by
+// Newton from a bracket on the right of the root, so it converges monotonically and cannot
+// leave the branch (no NaN for any overlap the law accepts).
+// Checks the tests make: zero-load overlap a_0^2/(3 R*) with a_0^3 = 9 pi gamma R*^2 / E*;
+// F(0) = -(8/3) pi gamma R*; minimum -3 pi gamma R* (note: EDEM's documented pull-out,
+// (3/2) pi gamma R*, is off by 2 from its own force law, physics.md §3.2).
+//
+// Conventions (`form`):
+//   edem (default): the same curve on approach and retraction, attraction across a gap down
+//     to delta_c = a_c^2/R* - 2 sqrt(pi gamma a_c/E*), a_c^3 = (9 pi gamma R*^2/(2 E*))(3/4 - 1/sqrt 2);
+//     below delta_c no force;
+//   lammps: a contact forms only on touching (delta >= 0) and is released at the overlap of the
+//     force minimum (LAMMPS `pair granular jkr`, delta_po = cbrt(3 pi^2/16) (R gamma^2/E^2)^{1/3}).
+// Friction and rolling caps (`friction_cap`): repulsive (default) uses the repulsive term
+// (4 E*/(3 R*)) a^3, the literal reading of EDEM's "positive repulsive part"; thornton uses
+// |F_el + 2 F_pulloff| with F_pulloff = 3 pi gamma R* (LAMMPS, Thornton 1991).
+// Damping and the Mindlin stiffness use the JKR contact radius a: S_n = 2 E* a, S_t = 8 G* a.
+// With gamma = 0 the law is Hertz exactly.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "tilth/contact/roles.hpp"
+#include "tilth/core/contact_kinematics.hpp"
+#include "tilth/core/inline.hpp"
+#include "tilth/material/pair_parameters.hpp"
+
+namespace tilth {
+
+struct jkr {
+  using role = roles::normal;
+  struct history {
+    bool touched = false;  ///< lammps convention: the pair has touched since it last let go
+  };
+  enum class convention { edem, lammps };
+  enum class friction_cap { repulsive, thornton };
+
+  convention form = convention::edem;
+  friction_cap cap = friction_cap::repulsive;
+
+  /// delta = coefficient * (pi gamma / E*)^{2/3} R*^{1/3} at a = alpha (pi gamma R*^2 / E*)^{1/3}:
+  /// coefficient = alpha^2 - 2 sqrt(alpha).
+  [[nodiscard]] static double overlap_coefficient(double alpha) { return alpha * alpha - 2.0 * std::sqrt(alpha); }
+  /// EDEM's release point: alpha_c^3 = (9/2)(3/4 - 1/sqrt 2).
+  [[nodiscard]] static double edem_release_coefficient() {
+    static const double c = overlap_coefficient(std::cbrt(4.5 * (0.75 - 1.0 / std::numbers::sqrt2)));
+    return c;
+  }
+  /// The force minimum: alpha^3 = 9/4.
+  [[nodiscard]] static double force_minimum_coefficient() {
+    static const double c = overlap_coefficient(std::cbrt(2.25));
+    return c;
+  }
+
+  /// The overlap below which the pair lets go (negative: a gap), per convention.
+  [[nodiscard]] TILTH_INLINE double release_overlap(const pair_parameters& p, double effective_radius) const {
+    if (!(p.surface_energy > 0.0)) return 0.0;
+    const double scale = std::cbrt(std::pow(std::numbers::pi * p.surface_energy / p.effective_youngs_modulus, 2.0) * effective_radius);
+    return (form == convention::edem ? edem_release_coefficient() : force_minimum_coefficient()) * scale;
+  }
+
+  /// Reach beyond touching: the release gap, for spheres r_i, r_j (r_j = +inf: a wall).
+  [[nodiscard]] TILTH_INLINE double interaction_range(const pair_parameters& p, double radius_i, double radius_j) const {
+    if (!(p.surface_energy > 0.0)) return 0.0;
+    const double r = std::isinf(radius_j) ? radius_i : radius_i * radius_j / (radius_i + radius_j);
+    return -release_overlap(p, r);
+  }
+
+  /// a(delta) on the stable branch; delta must be at or above the branch's turning point.
+  [[nodiscard]] static double contact_radius(double overlap, double effective_radius, double youngs, double surface_energy) {
+    if (!(surface_energy > 0.0)) return overlap > 0.0 ? std::sqrt(effective_radius * overlap) : 0.0;
+    const double c = std::sqrt(std::numbers::pi * surface_energy / youngs);
+    const double rc2 = 2.0 * c * effective_radius;
+    const double s_turn = std::cbrt(0.5 * c * effective_radius);  // f'(s) = 0
+    const auto f = [&](double s) { return s * s * s * s - rc2 * s - effective_radius * overlap; };
+    double s = std::max(s_turn, std::sqrt(std::sqrt(effective_radius * std::abs(overlap))));
+    for (int k = 0; k < 64 && f(s) < 0.0; ++k) s *= 2.0;  // f convex: right of the root now
+    for (int k = 0; k < 60; ++k) {
+      const double slope = 4.0 * s * s * s - rc2;
+      if (!(slope > 0.0)) break;
+      const double next = std::max(s - f(s) / slope, s_turn);
+      if (!(next < s)) break;  // monotone from the right: done when it no longer decreases
+      s = next;
+    }
+    return s * s;
+  }
+
+  TILTH_INLINE normal_result operator()(const contact_kinematics& k, const pair_parameters& p, history& h) const {
+    const double R = k.effective_radius, E = p.effective_youngs_modulus, gamma = p.surface_energy;
+    const double delta = k.overlap;
+    if (!(gamma > 0.0)) {  // Hertz
+      h.touched = delta > 0.0;
+      if (!(delta > 0.0)) return {};
+      const double elastic = (4.0 / 3.0) * E * std::sqrt(R * delta) * delta;
+      return finish(k, p, std::sqrt(R * delta), elastic, elastic);
+    }
+    if (form == convention::lammps) {
+      if (!h.touched && delta < 0.0) return {};
+      h.touched = true;
+    }
+    if (delta < release_overlap(p, R)) {
+      h.touched = false;
+      return {};
+    }
+    const double a = contact_radius(delta, R, E, gamma);
+    const double a_cubed = a * a * a;
+    const double repulsive = (4.0 * E / (3.0 * R)) * a_cubed;
+    const double elastic = repulsive - 4.0 * std::sqrt(std::numbers::pi * gamma * E * a_cubed);
+    const double pulloff = 3.0 * std::numbers::pi * gamma * R;
+    return finish(k, p, a, elastic, cap == friction_cap::repulsive ? repulsive : std::abs(elastic + 2.0 * pulloff));
+  }
+
+ private:
+  TILTH_INLINE static normal_result finish(const contact_kinematics& k, const pair_parameters& p, double a, double elastic,
+                                           double friction_force) {
+    const double damping_root = std::sqrt(a * k.effective_mass);
+    const double damping = -p.normal_damping_per_root * damping_root * k.normal_velocity;
+    return {elastic + damping, elastic, a, damping_root, std::max(friction_force, 0.0)};
+  }
+};
+
+}  // namespace tilth
