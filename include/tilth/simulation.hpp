@@ -277,6 +277,9 @@ class simulation {
         stable = std::min(stable, contact / settings_.hertz_steps_per_contact);
       }
     }
+    // Bonds, once formed: their stiffest natural period over the bond model's steps per period.
+    if constexpr (requires { bonds_.shortest_period(); bonds_.settings().min_steps_per_period; })
+      stable = std::min(stable, bonds_.shortest_period() / bonds_.settings().min_steps_per_period);
     return stable;
   }
 
@@ -696,6 +699,7 @@ class simulation {
     permute(p.position); permute(p.velocity); permute(p.angular_velocity); permute(p.force); permute(p.torque);
     permute(p.radius); permute(p.mass); permute(p.moment_of_inertia); permute(p.inverse_mass);
     permute(p.inverse_moment_of_inertia); permute(p.spin_axis); permute(p.material); permute(p.id); permute(p.body);
+    if constexpr (requires { bonds_.renumber(new_index); }) bonds_.renumber(new_index);
 
     // The pair list in the new indices, rows sorted by partner, history alongside.
     const pair_list& list = search_.pairs();
