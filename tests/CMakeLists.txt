@@ -56,7 +56,27 @@ if(TILTH_BUILD_EXAMPLES)
   add_test(NAME program.tilth-doe.too-few-runs
            COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:tilth-doe>;analyze;--input;${CMAKE_CURRENT_SOURCE_DIR}/data/bbd_viscosity_myers_montgomery_ex7_5.csv;--response;viscosity;--factor-columns;A,B,C;--terms;A,B,C,A*B,A*C,B*C,A^2,B^2,C^2,A*B*C,A^2*B,A^2*C,A*B^2,B^2*C,A*C^2,B*C^2"
                    -DEXPECT_RC=2 "-DEXPECT_STDERR=15 runs are fewer than the 17 coefficients" -P ${CMAKE_CURRENT_SOURCE_DIR}/programs/expect_exit.cmake)
+  # tilth-contact-curve: JKR pull-off on the curve, a bond pulled to failure, bad input.
+  add_test(NAME program.tilth-contact-curve.help COMMAND tilth-contact-curve --help)
+  add_test(NAME program.tilth-contact-curve.jkr COMMAND tilth-contact-curve --law jkr --target wall --radius 1e-3
+           --youngs-modulus 1e7 --surface-energy 0.05 --max-overlap 5e-6 --points 50)
+  set_tests_properties(program.tilth-contact-curve.jkr PROPERTIES PASS_REGULAR_EXPRESSION "separation_m,overlap_m,normal_force_N,phase\n.*,-[0-9.e-]+,retract")
+  add_test(NAME program.tilth-contact-curve.bond COMMAND tilth-contact-curve --radius 1e-3 --youngs-modulus 1e7 --bond --points 100
+           --bond-normal-stiffness 1e10 --bond-normal-strength 1e6)
+  set_tests_properties(program.tilth-contact-curve.bond PROPERTIES PASS_REGULAR_EXPRESSION "bond broke at separation 0\\.0001")
+  add_test(NAME program.tilth-contact-curve.bad-input
+           COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:tilth-contact-curve>;--law;jkr;--radius;1e-3;--youngs-modulus;1e7;--surface-energy;-0.1"
+                   -DEXPECT_RC=2 "-DEXPECT_STDERR=surface-energy" -P ${CMAKE_CURRENT_SOURCE_DIR}/programs/expect_exit.cmake)
 endif()
+
+# A wrong unit must not compile: the target is built only by this test, which expects failure.
+add_executable(compile-fail-bond-units EXCLUDE_FROM_ALL compile_fail/bond_strength_as_stiffness.cpp)
+target_link_libraries(compile-fail-bond-units PRIVATE tilth::tilth)
+add_test(NAME compile_fail.bond_strength_as_stiffness
+         COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target compile-fail-bond-units)
+# Pass only when the build fails at the call with a units mismatch, not for any other reason.
+set_tests_properties(compile_fail.bond_strength_as_stiffness PROPERTIES LABELS unit
+                     PASS_REGULAR_EXPRESSION "bond_strength_as_stiffness\\.cpp:8:[0-9]+: error: (could not convert|no matching function|cannot convert|conversion from)")
 
 # A host project finds the installed package and builds against tilth::tilth.
 add_test(NAME consumer.find_package

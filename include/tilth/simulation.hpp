@@ -265,15 +265,25 @@ class simulation {
     for (const plane& w : walls_) wall_speed = std::max(wall_speed, w.velocity.norm());
     double stable = settings_.rayleigh_fraction_limit * rayleigh;
     const double impact_speed = std::max(2.0 * max_speed, max_speed + wall_speed);
-    if (impact_speed > 0.0) {
+    // Cohesive laws (JKR) accelerate pairs by themselves: their capture speed adds to the impact.
+    constexpr bool cohesive = requires(const pair_parameters& pp) { law_.normal().capture_speed(pp, 1.0, 1.0); };
+    const auto capture = [&](const pair_parameters& pp, double radius, double mass) {
+      if constexpr (cohesive) return law_.normal().capture_speed(pp, radius, mass);
+      else return 0.0 * (radius + mass + pp.restitution);
+    };
+    if (impact_speed > 0.0 || cohesive) {
       for (std::size_t i = 0; i < p.size(); ++i) {
         const material_id mi = p.material[i];
         // A pair of this sphere with its twin, and this sphere against each wall.
-        double contact = hertz_contact_time(0.5 * p.mass[i], 0.5 * p.radius[i],
-                                            pair(mi, mi).effective_youngs_modulus, impact_speed);
-        for (const plane& w : walls_)
-          contact = std::min(contact, hertz_contact_time(p.mass[i], p.radius[i],
-                                                         pair(mi, w.material).effective_youngs_modulus, impact_speed));
+        const pair_parameters& twin = pair(mi, mi);
+        const double twin_speed = impact_speed + capture(twin, 0.5 * p.radius[i], 0.5 * p.mass[i]);
+        double contact = twin_speed > 0.0 ? hertz_contact_time(0.5 * p.mass[i], 0.5 * p.radius[i], twin.effective_youngs_modulus, twin_speed)
+                                          : std::numeric_limits<double>::infinity();
+        for (const plane& w : walls_) {
+          const pair_parameters& wp = pair(mi, w.material);
+          const double speed = impact_speed + capture(wp, p.radius[i], p.mass[i]);
+          if (speed > 0.0) contact = std::min(contact, hertz_contact_time(p.mass[i], p.radius[i], wp.effective_youngs_modulus, speed));
+        }
         stable = std::min(stable, contact / settings_.hertz_steps_per_contact);
       }
     }

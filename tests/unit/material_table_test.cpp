@@ -73,3 +73,24 @@ TEST_CASE("restitution damping factor is -2 sqrt(5/6) beta and vanishes at e = 1
 }
 
 }  // TEST_SUITE
+
+#include "tilth/units/bond_builder.hpp"
+
+TEST_SUITE("unit") {
+
+TEST_CASE("bond families and surface energy enter through Boost.Units quantities as SI values") {
+  using namespace boost::units;
+  const auto f = tilth::units::bond_family("skin_skin", 3e9 * si::pascal / si::meter, 1e9 * si::pascal / si::meter,
+                                           2e6 * si::pascal, 1e6 * si::pascal, 0.9e-3 * si::meter);
+  CHECK(f.normal_stiffness_per_area == 3e9);
+  CHECK(f.critical_shear_stress == 1e6);
+  CHECK(f.radius_rule == tilth::bond_radius_rule::absolute);
+  CHECK(f.radius_value == doctest::Approx(0.9e-3));
+  const auto i = tilth::units::cohesive_interaction(0.5, 0.6, 0.1, 0.05 * si::joule / si::square_meters);
+  CHECK(i.surface_energy.value() == doctest::Approx(0.05));
+  CHECK_THROWS_AS(tilth::units::bond_family("bad", -1.0 * si::pascal / si::meter, 1e9 * si::pascal / si::meter,
+                                            2e6 * si::pascal, 1e6 * si::pascal),
+                  tilth::parameter_error);
+}
+
+}  // TEST_SUITE

@@ -222,3 +222,43 @@ TEST_CASE("a cohesive sphere resting on a plate settles at the JKR equilibrium o
 }
 
 }  // TEST_SUITE
+
+TEST_SUITE("validation") {
+
+TEST_CASE("JKR time step: the capture speed bounds the snap-in speed and shortens the stable step") {
+  const double radius = 1e-3, density = 2500.0, youngs = 1e7, poisson = 0.3;
+  for (double gamma : {0.0, 0.05}) {
+    CAPTURE(gamma);
+    tilth::material_table materials;
+    const auto grain = materials.add(tilth::material::from_youngs_modulus("grain", density, youngs, poisson));
+    const auto plate = materials.add(tilth::material::rigid_wall("plate"));
+    materials.set_default_interaction(0.9, 0.0, 0.0);
+    materials.set_default_cohesion(gamma);
+    tilth::simulation_settings settings;
+    settings.time_step = 1e-7;
+    settings.gravity = tilth::vec3::Zero();
+    using law_type = tilth::contact_model<tilth::jkr, tilth::mindlin>;
+    tilth::simulation<law_type, tilth::no_bonds, tilth::velocity_verlet, tilth::brute_force> sim(materials, settings);
+    const tilth::jkr law;
+    const auto pp = sim.pair(grain, plate);
+    const double gap = -law.release_overlap(pp, radius);
+    sim.add_sphere({tilth::vec3(0, 0, radius + 0.999 * gap), radius, grain});  // inside the reach, at rest
+    sim.add_wall(tilth::plane::through(tilth::vec3::Zero(), tilth::vec3::UnitZ(), plate));
+    const double at_rest = sim.stable_time_step();
+    double fastest = 0.0;
+    sim.run(20000, [&](const auto& s) { fastest = std::max(fastest, s.particles().velocity[0].norm()); });
+    const double mass = density * 4.0 / 3.0 * pi * radius * radius * radius;
+    if (gamma == 0.0) {
+      CHECK(fastest == 0.0);
+      CHECK(std::isinf(tilth::jkr{}.capture_speed(pp, radius, mass)) == false);
+    } else {
+      const double bound = law.capture_speed(pp, radius, mass);
+      MESSAGE("snap-in speed " << fastest << " m/s, capture-speed bound " << bound << " m/s");
+      CHECK(fastest > 0.2 * bound);  // a useful bound, not a loose one
+      CHECK(fastest <= bound);
+      CHECK(std::isfinite(at_rest));  // a sphere at rest still gets a contact-time limit
+    }
+  }
+}
+
+}  // TEST_SUITE

@@ -73,6 +73,17 @@ struct jkr {
     return -release_overlap(p, r);
   }
 
+  /// Speed a pair of effective mass m* can gain from the adhesion alone: the work over the well,
+  /// bounded by 3 pi gamma R* (the largest pull) times its width (release gap to zero-load
+  /// overlap). The engine adds it to the impact speed of its time-step estimate.
+  [[nodiscard]] double capture_speed(const pair_parameters& p, double effective_radius, double effective_mass) const {
+    if (!(p.surface_energy > 0.0)) return 0.0;
+    const double a0 = std::cbrt(9.0 * std::numbers::pi * p.surface_energy * effective_radius * effective_radius / p.effective_youngs_modulus);
+    const double width = a0 * a0 / (3.0 * effective_radius) - release_overlap(p, effective_radius);
+    const double work = 3.0 * std::numbers::pi * p.surface_energy * effective_radius * width;
+    return std::sqrt(2.0 * work / effective_mass);
+  }
+
   /// a(delta) on the stable branch; delta must be at or above the branch's turning point.
   [[nodiscard]] static double contact_radius(double overlap, double effective_radius, double youngs, double surface_energy) {
     if (!(surface_energy > 0.0)) return overlap > 0.0 ? std::sqrt(effective_radius * overlap) : 0.0;
