@@ -94,3 +94,30 @@ TEST_CASE("bond families and surface energy enter through Boost.Units quantities
 }
 
 }  // TEST_SUITE
+
+TEST_SUITE("unit") {
+
+TEST_CASE("cohesion parameters: surface energy and rolling damping ratio resolve per pair and reject negatives") {
+  tilth::material_table t;
+  const auto a = t.add(tilth::material::from_youngs_modulus("a", 1000, 1e7, 0.3));
+  const auto b = t.add(tilth::material::from_youngs_modulus("b", 1000, 1e7, 0.3));
+  t.set_default_cohesion(0.02, 0.3);
+  tilth::interaction ab;
+  ab.surface_energy = 0.07;
+  t.set_pair(a, b, ab);
+  CHECK(t.resolve(a, a).surface_energy == 0.02);
+  CHECK(t.resolve(a, a).rolling_damping_ratio == 0.3);
+  CHECK(t.resolve(b, a).surface_energy == 0.07);
+  CHECK_THROWS_AS(t.set_default_cohesion(-0.01), tilth::parameter_error);
+  CHECK_THROWS_AS(t.set_default_cohesion(0.01, -1.0), tilth::parameter_error);
+  tilth::interaction bad;
+  bad.surface_energy = -1.0;
+  CHECK_THROWS_AS(t.set_pair(a, b, bad), tilth::parameter_error);
+  try {
+    t.set_pair(a, b, bad);
+  } catch (const tilth::parameter_error& e) {
+    CHECK(e.parameter() == "surface_energy");
+  }
+}
+
+}  // TEST_SUITE
