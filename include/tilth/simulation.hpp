@@ -30,6 +30,8 @@
 #endif
 
 #include "tilth/bond/no_bonds.hpp"
+#include "tilth/clump/mass_properties.hpp"
+#include "tilth/clump/rigid_body.hpp"
 #include "tilth/core/contact_kinematics.hpp"
 #include "tilth/core/errors.hpp"
 #include "tilth/core/inline.hpp"
@@ -128,6 +130,50 @@ class simulation {
     return i;
   }
 
+  /// A rigid clump of the template's members, its centre of mass at `position`, the template
+  /// frame turned by `orientation` into space. Members are spheres of `material` that move
+  /// with the body; their contacts sum to it, and contacts use the body mass in m* (LIGGGHTS).
+  /// Returns the body index.
+  std::size_t add_clump(const clump_template& t, const clump_mass_properties& props, material_id material, const vec3& position,
+                        const Eigen::Quaterniond& orientation = Eigen::Quaterniond::Identity(),
+                        const vec3& velocity = vec3::Zero(), const vec3& angular_velocity = vec3::Zero()) {
+    t.validate();
+    require_material(material, "clump.material");
+    check::finite("clump.position", position);
+    check::finite("clump.velocity", velocity);
+    check::finite("clump.angular_velocity", angular_velocity);
+    if (!(props.mass > 0.0)) throw parameter_error("clump mass", props.mass, "(0, inf): compute it with mass_properties()");
+    rigid_body b;
+    b.mass = props.mass;
+    b.inverse_mass = 1.0 / props.mass;
+    b.principal_moments = props.principal_moments;
+    b.position = position;
+    b.velocity = velocity;
+    const Eigen::Quaterniond q = orientation.normalized();
+    b.orientation = (q * Eigen::Quaterniond(props.principal_axes)).normalized();
+    const Eigen::Matrix3d r = b.orientation.toRotationMatrix();
+    vec3 body_w = r.transpose() * angular_velocity;
+    b.angular_momentum = r * props.principal_moments.cwiseProduct(body_w);
+    const std::size_t index = bodies_.size();
+    for (const clump_member& m : t.members) {
+      const vec3 offset = props.principal_axes.transpose() * (m.offset - props.centre_of_mass);
+      const vec3 x = position + r * offset;
+      const particle_index i = add_sphere({x, m.radius, material, velocity + angular_velocity.cross(vec3(r * offset)), angular_velocity});
+      particle_store& p = particles_;
+      p.body[i] = static_cast<std::uint32_t>(index);
+      p.mass[i] = b.mass;  // m* and contact-time estimates see the body
+      p.inverse_mass[i] = b.inverse_mass;
+      p.inverse_moment_of_inertia[i] = 0.0;  // never integrated alone
+      b.members.push_back(i);
+      b.offsets.push_back(offset);
+    }
+    bodies_.push_back(std::move(b));
+    has_bodies_ = true;
+    return index;
+  }
+
+  [[nodiscard]] const std::vector<rigid_body>& bodies() const noexcept { return bodies_; }
+
   std::size_t add_wall(const plane& w) {
     require_material(w.material, "wall.material");
     walls_.push_back(w);
@@ -190,21 +236,23 @@ class simulation {
     displacement_squared_ = max_over_spheres([&p, g, dt, reference](std::size_t i) {
       return pass_maxima{0.0, open_step(p, i, g, dt, reference)};
     }).displacement_squared;
+    if (has_bodies_) displacement_squared_ = std::max(displacement_squared_, integrate_bodies(false, true, reference).displacement_squared);
     for (std::uint64_t s = 0; s < count; ++s) {
       advance_geometry(dt);
       accumulate_forces();
       reference = list_size_ == p.size() ? search_.reference_positions() : nullptr;
       const bool last = s + 1 == count;
-      const pass_maxima maxima = last
+      pass_maxima maxima = last
           ? max_over_spheres([&p, g, dt](std::size_t i) {
-              Integrator::kick(p, i, g, dt);
+              if (p.body[i] == no_body) Integrator::kick(p, i, g, dt);
               return pass_maxima{p.velocity[i].squaredNorm(), 0.0};
             })
           : max_over_spheres([&p, g, dt, reference](std::size_t i) {
-              Integrator::kick(p, i, g, dt);
+              if (p.body[i] == no_body) Integrator::kick(p, i, g, dt);
               const double speed_squared = p.velocity[i].squaredNorm();
               return pass_maxima{speed_squared, open_step(p, i, g, dt, reference)};
             });
+      if (has_bodies_) maxima = larger(maxima, integrate_bodies(true, !last, reference));
       if (!last) displacement_squared_ = maxima.displacement_squared;
       time_ += dt;
       ++step_count_;
@@ -243,8 +291,10 @@ class simulation {
 
   [[nodiscard]] double kinetic_energy() const {
     double e = 0.0;
+    for (const rigid_body& b : bodies_) e += b.kinetic_energy();
     for (std::size_t i = 0; i < particles_.size(); ++i)
-      e += 0.5 * particles_.mass[i] * particles_.velocity[i].squaredNorm() +
+      if (particles_.body[i] == no_body)
+        e += 0.5 * particles_.mass[i] * particles_.velocity[i].squaredNorm() +
            0.5 * particles_.moment_of_inertia[i] * particles_.angular_velocity[i].squaredNorm();
     return e;
   }
@@ -310,6 +360,7 @@ class simulation {
   /// reference positions).
   TILTH_INLINE static double open_step(particle_store& p, std::size_t i, const vec3& g, double dt,
                                        const vec3* reference) {
+    if (p.body[i] != no_body) return 0.0;  // clump members move with their body (integrate_bodies)
     Integrator::kick_drift(p, i, g, dt);
     if constexpr (spin_axis_needed) p.spin_axis[i] = unit_spin(p.angular_velocity[i]);
     p.force[i] = vec3::Zero();
@@ -436,6 +487,8 @@ class simulation {
     const double dt = settings_.time_step;
     const std::size_t materials = materials_.size();
     const ContactLaw law = law_;
+    const bool bodies = has_bodies_;
+    const std::uint32_t* const body = p.body.data();
     std::size_t contacts = 0;
     for (std::uint32_t i = begin; i < end; ++i) {
       const vec3 xi = position[i];
@@ -443,6 +496,7 @@ class simulation {
       const std::size_t row_material = static_cast<std::size_t>(material[i]) * materials;
       for (std::uint32_t k = row_start[i]; k < row_start[i + 1]; ++k) {
         const std::uint32_t j = partner[k];
+        if (bodies && body[i] == body[j] && body[i] != no_body) continue;  // members of one clump
         const vec3 d = xi - position[j];
         const double distance_squared = d.squaredNorm();
         const double rj = radius[j];
@@ -584,6 +638,49 @@ class simulation {
     return {keep(a.speed_squared, b.speed_squared), keep(a.displacement_squared, b.displacement_squared)};
   }
 
+  /// The clumps' half of a pass: sum member forces to each body, close the last step (kick)
+  /// and/or open the next (kick, drift, turn), clear member forces, and set the members'
+  /// positions, velocities and spins from the body. Returns the members' largest squared speed
+  /// and drift since the list was built.
+  pass_maxima integrate_bodies(bool close, bool open, const vec3* reference) {
+    particle_store& p = particles_;
+    const double dt = settings_.time_step;
+    const vec3 g = settings_.gravity;
+    pass_maxima out;
+    for (rigid_body& b : bodies_) {
+      vec3 force = b.mass * g, torque = vec3::Zero();
+      for (const std::uint32_t m : b.members) {
+        force += p.force[m];
+        torque += (p.position[m] - b.position).cross(p.force[m]) + p.torque[m];
+      }
+      const int kicks = (close ? 1 : 0) + (open ? 1 : 0);
+      b.velocity += (0.5 * dt * kicks * b.inverse_mass) * force;
+      b.angular_momentum += (0.5 * dt * kicks) * torque;
+      if (open) {
+        b.position += dt * b.velocity;
+        b.advance_orientation(dt);
+      }
+      const Eigen::Matrix3d r = b.orientation.toRotationMatrix();
+      const vec3 w = b.angular_velocity();
+      for (std::size_t k = 0; k < b.members.size(); ++k) {
+        const std::uint32_t m = b.members[k];
+        const vec3 arm = r * b.offsets[k];
+        if (open) {
+          p.position[m] = b.position + arm;
+          p.force[m] = vec3::Zero();
+          p.torque[m] = vec3::Zero();
+          if (reference) out.displacement_squared = std::max(out.displacement_squared, (p.position[m] - reference[m]).squaredNorm());
+        }
+        p.velocity[m] = b.velocity + w.cross(arm);
+        p.angular_velocity[m] = w;
+        if constexpr (spin_axis_needed) p.spin_axis[m] = unit_spin(w);
+        out.speed_squared = std::max(out.speed_squared, p.velocity[m].squaredNorm());
+      }
+    }
+    return out;
+  }
+
+
   /// Largest f(i) over the spheres, component by component, NaN if any is NaN.
   template <class F>
   pass_maxima max_over_spheres(F f) {
@@ -710,6 +807,8 @@ class simulation {
     permute(p.radius); permute(p.mass); permute(p.moment_of_inertia); permute(p.inverse_mass);
     permute(p.inverse_moment_of_inertia); permute(p.spin_axis); permute(p.material); permute(p.id); permute(p.body);
     if constexpr (requires { bonds_.renumber(new_index); }) bonds_.renumber(new_index);
+    for (rigid_body& b : bodies_)
+      for (std::uint32_t& m : b.members) m = new_index[m];
 
     // The pair list in the new indices, rows sorted by partner, history alongside.
     const pair_list& list = search_.pairs();
@@ -823,6 +922,8 @@ class simulation {
 
   particle_store particles_;
   std::vector<plane> walls_;
+  std::vector<rigid_body> bodies_;
+  bool has_bodies_ = false;
   std::vector<history_type> pair_history_;     ///< aligned with search_.pairs()
   std::vector<history_type> carried_history_;  ///< scratch for the carry at rebuilds
   // An enum, not uint8_t: a store through a character type may alias anything and would

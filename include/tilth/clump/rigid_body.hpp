@@ -1,0 +1,60 @@
+#pragma once
+// A rigid clump: member spheres moving as one body (physics.md §5.2). State: centre of mass,
+// velocity, orientation quaternion (body -> space), angular momentum L in space; principal
+// moments in the body frame. Velocity Verlet on v and L (half kicks), and the orientation
+// advanced a full step by LIGGGHTS/LAMMPS' Richardson iteration (second order):
+//   q_full = |q + dt/2 w(q) q|, q_half = |q + dt/4 w(q) q|, q_half = |q_half + dt/4 w(q_half) q_half|,
+//   q_new = |2 q_half - q_full|,   w(q) = R(q) I^-1 R(q)^T L.
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <vector>
+
+#include "tilth/core/vec3.hpp"
+
+namespace tilth {
+
+struct rigid_body {
+  double mass = 0.0, inverse_mass = 0.0;
+  vec3 principal_moments = vec3::Zero();  ///< body frame
+  vec3 position = vec3::Zero();           ///< centre of mass, space
+  vec3 velocity = vec3::Zero();
+  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();  ///< body -> space
+  vec3 angular_momentum = vec3::Zero();   ///< space
+  std::vector<std::uint32_t> members;     ///< sphere indices (renumbered with sorting)
+  std::vector<vec3> offsets;              ///< member centres in the body frame, from the centre of mass
+
+  /// w = R I^-1 R^T L for orientation q (zero moments give zero rate about that axis).
+  [[nodiscard]] vec3 angular_velocity(const Eigen::Quaterniond& q) const {
+    const Eigen::Matrix3d r = q.toRotationMatrix();
+    const vec3 body_l = r.transpose() * angular_momentum;
+    vec3 body_w;
+    for (int a = 0; a < 3; ++a) body_w[a] = principal_moments[a] > 0.0 ? body_l[a] / principal_moments[a] : 0.0;
+    return r * body_w;
+  }
+  [[nodiscard]] vec3 angular_velocity() const { return angular_velocity(orientation); }
+
+  [[nodiscard]] double kinetic_energy() const {
+    return 0.5 * mass * velocity.squaredNorm() + 0.5 * angular_velocity().dot(angular_momentum);
+  }
+
+  /// q + h/2 (0, w) q, normalised.
+  static Eigen::Quaterniond rotate(const Eigen::Quaterniond& q, const vec3& w, double h) {
+    const Eigen::Quaterniond wq(0.0, w.x(), w.y(), w.z());
+    Eigen::Quaterniond dq = wq * q;
+    Eigen::Quaterniond out(q.w() + 0.5 * h * dq.w(), q.x() + 0.5 * h * dq.x(), q.y() + 0.5 * h * dq.y(), q.z() + 0.5 * h * dq.z());
+    out.normalize();
+    return out;
+  }
+
+  void advance_orientation(double dt) {
+    const vec3 w = angular_velocity(orientation);
+    const Eigen::Quaterniond full = rotate(orientation, w, dt);
+    Eigen::Quaterniond half = rotate(orientation, w, 0.5 * dt);
+    half = rotate(half, angular_velocity(half), 0.5 * dt);
+    Eigen::Quaterniond next(2.0 * half.w() - full.w(), 2.0 * half.x() - full.x(), 2.0 * half.y() - full.y(), 2.0 * half.z() - full.z());
+    next.normalize();
+    orientation = next;
+  }
+};
+
+}  // namespace tilth
