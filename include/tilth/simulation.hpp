@@ -19,10 +19,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <limits>
+#include <optional>
 #include <string>
 #include <type_traits>
 #include <utility>
+#include <variant>
 #include <vector>
 
 #ifdef _OPENMP
@@ -37,7 +40,11 @@
 #include "tilth/core/inline.hpp"
 #include "tilth/core/parameter_checks.hpp"
 #include "tilth/core/particle_store.hpp"
+#include "tilth/geometry/cylinder_wall.hpp"
 #include "tilth/geometry/plane.hpp"
+#include "tilth/geometry/servo.hpp"
+#include "tilth/geometry/triangle_mesh.hpp"
+#include "tilth/geometry/wall_motion.hpp"
 #include "tilth/integrate/time_step.hpp"
 #include "tilth/integrate/velocity_verlet.hpp"
 #include "tilth/material/material_table.hpp"
@@ -180,10 +187,45 @@ class simulation {
     wall_candidates_.emplace_back();
     wall_history_.emplace_back();
     wall_force_.push_back(vec3::Zero());
+    wall_torque_.push_back(vec3::Zero());
     wall_candidates_current_ = false;
     time_step_checked_ = false;
     return walls_.size() - 1;
   }
+
+  /// Prescribed translation of plane w (its velocity becomes v(t), sampled at mid-step).
+  void set_wall_motion(std::size_t w, std::function<vec3(double)> velocity) {
+    if (w >= walls_.size()) throw parameter_error("wall index", static_cast<double>(w), "[0, " + std::to_string(walls_.size()) + ")");
+    if (servos_.size() > w && servos_[w]) throw parameter_error("wall " + std::to_string(w), "has a servo", "either a servo or a prescribed motion");
+    plane_motion_.resize(walls_.size());
+    plane_motion_[w] = std::move(velocity);
+  }
+  /// A servo on plane w: it moves along the normal to hold the force the spheres put on it.
+  void set_servo(std::size_t w, const servo_control& servo) {
+    if (w >= walls_.size()) throw parameter_error("wall index", static_cast<double>(w), "[0, " + std::to_string(walls_.size()) + ")");
+    servo.validate();
+    servos_.resize(walls_.size());
+    servos_[w] = servo;
+  }
+  [[nodiscard]] const servo_control& servo(std::size_t w) const { return servos_.at(w).value(); }
+
+  /// A triangle-mesh wall, optionally moving; returns its surface index.
+  std::size_t add_mesh(triangle_mesh mesh, material_id material, wall_motion motion = {}) {
+    require_material(material, "mesh.material");
+    return add_surface(std::move(mesh), material, std::move(motion));
+  }
+  /// An analytic cylinder wall, optionally moving; returns its surface index.
+  std::size_t add_cylinder(const cylinder_wall& c, material_id material, wall_motion motion = {}) {
+    require_material(material, "cylinder.material");
+    c.validate();
+    return add_surface(c, material, std::move(motion));
+  }
+  [[nodiscard]] std::size_t surface_count() const noexcept { return surfaces_.size(); }
+  /// Force the spheres exert on surface s, and its torque about the surface's axis point (N, N m).
+  [[nodiscard]] const vec3& surface_force(std::size_t s) const { return surfaces_.at(s).force; }
+  [[nodiscard]] const vec3& surface_torque(std::size_t s) const { return surfaces_.at(s).torque; }
+  [[nodiscard]] const triangle_mesh* surface_mesh(std::size_t s) const { return std::get_if<triangle_mesh>(&surfaces_.at(s).shape); }
+  [[nodiscard]] const cylinder_wall* surface_cylinder(std::size_t s) const { return std::get_if<cylinder_wall>(&surfaces_.at(s).shape); }
 
   // ---- running ------------------------------------------------------------------------
 
@@ -281,6 +323,8 @@ class simulation {
   }
   /// Force the spheres exert on wall w in the last force evaluation (N).
   [[nodiscard]] const vec3& wall_force(std::size_t w) const { return wall_force_.at(w); }
+  /// Its torque about the plane's point (N m).
+  [[nodiscard]] const vec3& wall_torque(std::size_t w) const { return wall_torque_.at(w); }
   /// Sphere-sphere contacts (overlap > 0) in the last force evaluation.
   [[nodiscard]] std::size_t contact_count() const noexcept { return pair_contacts_; }
   [[nodiscard]] std::size_t wall_contact_count() const noexcept { return wall_contacts_; }
@@ -313,6 +357,10 @@ class simulation {
     }
     double wall_speed = 0.0;
     for (const plane& w : walls_) wall_speed = std::max(wall_speed, w.velocity.norm());
+    for (std::size_t w = 0; w < servos_.size(); ++w)
+      if (servos_[w]) wall_speed = std::max(wall_speed, servos_[w]->max_speed);
+    for (const surface& s : surfaces_)
+      wall_speed = std::max(wall_speed, s.motion.translation_at(time_).norm() + std::abs(s.motion.rate_at(time_)) * s.extent);
     double stable = settings_.rayleigh_fraction_limit * rayleigh;
     const double impact_speed = std::max(2.0 * max_speed, max_speed + wall_speed);
     // Cohesive laws (JKR) accelerate pairs by themselves: their capture speed adds to the impact.
@@ -329,11 +377,13 @@ class simulation {
         const double twin_speed = impact_speed + capture(twin, 0.5 * p.radius[i], 0.5 * p.mass[i]);
         double contact = twin_speed > 0.0 ? hertz_contact_time(0.5 * p.mass[i], 0.5 * p.radius[i], twin.effective_youngs_modulus, twin_speed)
                                           : std::numeric_limits<double>::infinity();
-        for (const plane& w : walls_) {
-          const pair_parameters& wp = pair(mi, w.material);
+        const auto against_wall = [&](material_id wall_material) {
+          const pair_parameters& wp = pair(mi, wall_material);
           const double speed = impact_speed + capture(wp, p.radius[i], p.mass[i]);
           if (speed > 0.0) contact = std::min(contact, hertz_contact_time(p.mass[i], p.radius[i], wp.effective_youngs_modulus, speed));
-        }
+        };
+        for (const plane& w : walls_) against_wall(w.material);
+        for (const surface& s : surfaces_) against_wall(s.material);
         stable = std::min(stable, contact / settings_.hertz_steps_per_contact);
       }
     }
@@ -368,13 +418,163 @@ class simulation {
     return reference ? (p.position[i] - reference[i]).squaredNorm() : 0.0;
   }
 
+  // ---- surfaces: meshes and cylinders ------------------------------------------------------
+  // Serial (they are few and their contacts fewer); candidates are the spheres near the
+  // surface's bounding box, refreshed at every neighbour rebuild and when the surface has moved
+  // half the skin. Each candidate keeps up to four contact histories keyed by mesh feature; a
+  // contact that moves to a neighbouring feature with the same normal keeps its history.
+  template <class Shape>
+  std::size_t add_surface(Shape shape, material_id material, wall_motion motion) {
+    surface s;
+    s.shape = std::move(shape);
+    s.material = material;
+    s.motion = std::move(motion);
+    if (s.motion.moves() && std::abs(s.motion.axis.norm() - 1.0) > 1e-9)
+      throw parameter_error("wall motion axis length", s.motion.axis.norm(), "1 (a unit vector)");
+    const auto [lo, hi] = surface_bounds(s);
+    s.extent = std::max((lo - s.motion.axis_point).norm(), (hi - s.motion.axis_point).norm());
+    if (!std::isfinite(s.extent)) s.extent = (settings_.domain_upper - settings_.domain_lower).norm();
+    surfaces_.push_back(std::move(s));
+    time_step_checked_ = false;
+    return surfaces_.size() - 1;
+  }
+
+  struct surface_slot {
+    std::uint32_t feature = std::numeric_limits<std::uint32_t>::max();  ///< none
+    vec3 normal = vec3::Zero();
+    history_type history{};
+    bool used = false;
+  };
+  struct surface {
+    std::variant<triangle_mesh, cylinder_wall> shape;
+    material_id material = 0;
+    wall_motion motion;
+    vec3 force = vec3::Zero(), torque = vec3::Zero();
+    double extent = 0.0;  ///< largest distance of the surface from the axis point
+    double moved = std::numeric_limits<double>::infinity();  ///< since the candidates were made
+    std::vector<std::uint32_t> candidates;
+    std::vector<std::array<surface_slot, 4>> slots;
+  };
+
+  [[nodiscard]] std::pair<vec3, vec3> surface_bounds(const surface& s) const {
+    if (const auto* mesh = std::get_if<triangle_mesh>(&s.shape)) return mesh->bounds();
+    const auto& c = std::get<cylinder_wall>(s.shape);
+    if (std::isinf(c.length)) return {settings_.domain_lower, settings_.domain_upper};
+    const vec3 end = c.base + c.length * c.axis, r = vec3::Constant(c.radius);
+    return {c.base.cwiseMin(end) - r, c.base.cwiseMax(end) + r};
+  }
+
+  void refresh_surface_candidates(surface& s) {
+    const particle_store& p = particles_;
+    const double skin = search_.skin();
+    const auto [lo, hi] = surface_bounds(s);
+    std::vector<std::uint32_t> fresh;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const double reach = p.radius[i] + law_.interaction_range(pair_table_[p.material[i] * materials_.size() + s.material], p.radius[i], wall_radius) + skin;
+      if ((p.position[i].array() >= lo.array() - reach).all() && (p.position[i].array() <= hi.array() + reach).all())
+        fresh.push_back(static_cast<std::uint32_t>(i));
+    }
+    // Carry the slots of spheres that stay candidates (both lists sorted by index).
+    std::vector<std::array<surface_slot, 4>> slots(fresh.size());
+    std::size_t old = 0;
+    for (std::size_t k = 0; k < fresh.size(); ++k) {
+      while (old < s.candidates.size() && s.candidates[old] < fresh[k]) ++old;
+      if (old < s.candidates.size() && s.candidates[old] == fresh[k]) slots[k] = s.slots[old];
+    }
+    s.candidates.swap(fresh);
+    s.slots.swap(slots);
+    s.moved = 0.0;
+  }
+
+  void surface_forces(bool rebuilt) {
+    particle_store& p = particles_;
+    const double dt = settings_.time_step;
+    const double mid = time_ + 0.5 * dt;
+    for (surface& s : surfaces_) {
+      if (rebuilt || s.moved > 0.5 * search_.skin() || s.candidates.empty() != p.empty()) refresh_surface_candidates(s);
+      const vec3 v = s.motion.translation_at(mid);
+      const vec3 w = s.motion.rate_at(mid) * s.motion.axis;
+      s.force = vec3::Zero();
+      s.torque = vec3::Zero();
+      for (std::size_t k = 0; k < s.candidates.size(); ++k) {
+        const std::uint32_t i = s.candidates[k];
+        const pair_parameters& pp = pair_table_[p.material[i] * materials_.size() + s.material];
+        const double reach = p.radius[i] + law_.interaction_range(pp, p.radius[i], wall_radius);
+        contacts_scratch_.clear();
+        if (const auto* mesh = std::get_if<triangle_mesh>(&s.shape)) {
+          mesh->contacts(p.position[i], reach, contacts_scratch_);
+        } else {
+          double gap = 0.0;
+          vec3 n;
+          if (std::get<cylinder_wall>(s.shape).distance(p.position[i], gap, n) && gap < reach && gap > 0.0)
+            contacts_scratch_.push_back({p.position[i] - gap * n, n, gap, 0u, mesh_region::face});
+        }
+        auto& slots = s.slots[k];
+        for (auto& slot : slots) slot.used = false;
+        for (const mesh_contact& c : contacts_scratch_) {
+          surface_slot* slot = nullptr;
+          for (auto& candidate : slots)
+            if (!candidate.used && candidate.feature == c.feature) slot = &candidate;
+          for (auto& candidate : slots)
+            if (!slot && !candidate.used && candidate.feature != std::numeric_limits<std::uint32_t>::max() && candidate.normal.dot(c.normal) > 0.9999)
+              slot = &candidate;
+          for (auto& candidate : slots)
+            if (!slot && !candidate.used) {
+              slot = &candidate;
+              slot->history = history_type{};
+            }
+          if (!slot) continue;  // more than four contacts with one surface: ignored
+          slot->used = true;
+          slot->feature = c.feature;
+          slot->normal = c.normal;
+          const vec3 surface_velocity = v + w.cross(vec3(c.point - s.motion.axis_point));
+          const contact_kinematics kin = make_wall_kinematics(p, i, c.normal, p.radius[i] - c.distance, surface_velocity, dt);
+          const contact_response r = law_(kin, pp, slot->history);
+          p.force[i] += r.force_on_i;
+          p.torque[i] += r.torque_on_i;
+          s.force -= r.force_on_i;
+          s.torque -= (c.point - s.motion.axis_point).cross(r.force_on_i);
+          wall_contacts_ += kin.overlap > 0.0 ? 1 : 0;
+        }
+        for (auto& slot : slots)
+          if (!slot.used) {
+            slot.feature = std::numeric_limits<std::uint32_t>::max();
+            slot.history = history_type{};
+          }
+      }
+    }
+  }
+
   void clear_force(std::size_t i) {
     particles_.force[i] = vec3::Zero();
     particles_.torque[i] = vec3::Zero();
   }
 
   void advance_geometry(double dt) {
-    for (plane& w : walls_) w.point += dt * w.velocity;
+    const double mid = time_ + 0.5 * dt;
+    for (std::size_t w = 0; w < walls_.size(); ++w) {
+      plane& wall = walls_[w];
+      if (w < plane_motion_.size() && plane_motion_[w]) wall.velocity = plane_motion_[w](mid);
+      if (w < servos_.size() && servos_[w]) {
+        const double measured = -wall_force_[w].dot(wall.normal);
+        wall.velocity = servos_[w]->update(measured, dt) * wall.normal;
+      }
+      wall.point += dt * wall.velocity;
+    }
+    for (surface& s : surfaces_) {
+      if (!s.motion.moves()) continue;
+      const vec3 v = s.motion.translation_at(mid);
+      const double angle = s.motion.rate_at(mid) * dt;
+      const Eigen::Matrix3d turn = Eigen::AngleAxisd(angle, s.motion.axis).toRotationMatrix();
+      if (auto* mesh = std::get_if<triangle_mesh>(&s.shape)) {
+        mesh->transform(turn, s.motion.axis_point, dt * v);
+      } else if (auto* c = std::get_if<cylinder_wall>(&s.shape)) {
+        c->base = s.motion.axis_point + turn * (c->base - s.motion.axis_point) + dt * v;
+        c->axis = (turn * c->axis).normalized();
+      }
+      s.motion.axis_point += dt * v;
+      s.moved += dt * v.norm() + std::abs(angle) * s.extent;
+    }
   }
 
   /// Adds contact, wall and bond forces at the current positions to the (cleared) sphere
@@ -412,6 +612,7 @@ class simulation {
     const int parts = settings_.threads;
     part_contacts_.assign(static_cast<std::size_t>(parts), contact_tally{});
     part_wall_force_.assign(static_cast<std::size_t>(parts) * walls_.size(), vec3::Zero());
+    part_wall_torque_.assign(static_cast<std::size_t>(parts) * walls_.size(), vec3::Zero());
     part_ghost_.resize(static_cast<std::size_t>(parts));
     for (ghost_buffer& g : part_ghost_)
       if (g.force.size() != p.size()) {  // kept zero between steps
@@ -429,7 +630,7 @@ class simulation {
         const std::vector<std::uint32_t>& c = wall_candidates_[w];
         const auto first = static_cast<std::size_t>(std::lower_bound(c.begin(), c.end(), begin) - c.begin());
         const auto last = static_cast<std::size_t>(std::lower_bound(c.begin(), c.end(), end) - c.begin());
-        part_wall_force_[t * walls_.size() + w] = wall_range(w, first, last, tally.walls);
+        part_wall_force_[t * walls_.size() + w] = wall_range(w, first, last, tally.walls, part_wall_torque_[t * walls_.size() + w]);
       }
     });
     for (ghost_buffer& g : part_ghost_) {  // in part order: deterministic
@@ -452,7 +653,11 @@ class simulation {
       vec3 total = vec3::Zero();
       for (int part = 0; part < parts; ++part) total += part_wall_force_[static_cast<std::size_t>(part) * walls_.size() + w];
       wall_force_[w] = total;
+      vec3 torque = vec3::Zero();
+      for (int part = 0; part < parts; ++part) torque += part_wall_torque_[static_cast<std::size_t>(part) * walls_.size() + w];
+      wall_torque_[w] = torque;
     }
+    if (!surfaces_.empty()) surface_forces(rebuilt);
     bonds_.add_forces(*this);
   }
 
@@ -534,7 +739,7 @@ class simulation {
   }
 
   /// Wall w against its candidates [begin, end); returns the force the spheres put on it.
-  vec3 wall_range(std::size_t w, std::size_t begin, std::size_t end, std::size_t& contact_count) {
+  vec3 wall_range(std::size_t w, std::size_t begin, std::size_t end, std::size_t& contact_count, vec3& wall_torque) {
     particle_store& p = particles_;
     const auto [force, torque, position, radius, material] = hot_arrays();
     std::size_t contacts = 0;
@@ -544,7 +749,7 @@ class simulation {
     const std::uint32_t* const candidates = wall_candidates_[w].data();
     history_type* const history = wall_history_[w].data();
     const ContactLaw law = law_;
-    vec3 wall_force = vec3::Zero();
+    vec3 wall_force = vec3::Zero(), torque_sum = vec3::Zero();
     for (std::size_t c = begin; c < end; ++c) {
       const std::uint32_t i = candidates[c];
       const double distance = wall.signed_distance(position[i]);
@@ -559,9 +764,11 @@ class simulation {
       force[i] += r.force_on_i;
       torque[i] += r.torque_on_i;
       wall_force -= r.force_on_i;
+      torque_sum -= (position[i] - distance * wall.normal - wall.point).cross(r.force_on_i);  // at the contact point
       contacts += kin.overlap > 0.0 ? 1 : 0;
     }
     contact_count += contacts;
+    wall_torque = torque_sum;
     return wall_force;
   }
 
@@ -936,6 +1143,12 @@ class simulation {
   std::vector<std::vector<history_type>> wall_history_;      ///< [wall], aligned with the candidates
   std::vector<vec3> wall_reference_point_;                   ///< wall points when the lists were made
   std::vector<vec3> wall_force_;
+  std::vector<vec3> wall_torque_;
+  std::vector<vec3> part_wall_torque_;
+  std::vector<std::function<vec3(double)>> plane_motion_;
+  std::vector<std::optional<servo_control>> servos_;
+  std::vector<surface> surfaces_;
+  std::vector<mesh_contact> contacts_scratch_;
   bool wall_candidates_current_ = false;
 
   std::vector<std::uint32_t> row_split_{0, 0};  ///< part p owns rows [row_split_[p], row_split_[p+1])

@@ -1,0 +1,56 @@
+#pragma once
+// A servo that moves a plane along its normal to hold the normal force (or stress x area) the
+// spheres press on it. PI law on the force error e = F_target - F_measured (N):
+//   v = clamp(k_p e + k_i integral(e dt), -v_max, v_max),  v > 0 towards the spheres,
+// with the integral frozen while the output saturates or the error exceeds integral_band x
+// the target (anti-windup: an approach through empty space must not charge it). Gains for a bed of
+// stiffness k (N/m) and a wished time constant tau: k_p = 1/(k tau), k_i = k_p / (4 tau)
+// (for_stiffness). F_measured is the force the spheres put on the wall, against its normal.
+#include <algorithm>
+#include <cmath>
+
+#include "tilth/core/errors.hpp"
+#include "tilth/core/parameter_checks.hpp"
+
+namespace tilth {
+
+struct servo_control {
+  double target_force = 0.0;       ///< N (>= 0), pushed by the spheres against the normal
+  double proportional_gain = 0.0;  ///< (m/s)/N
+  double integral_gain = 0.0;      ///< (m/s)/(N s)
+  double max_speed = 0.0;          ///< m/s
+  double integral_band = 0.5;      ///< integrate only while |e| < band x target
+  double integral = 0.0;           ///< N s, state
+
+  static servo_control for_stiffness(double target_force, double bed_stiffness, double time_constant, double max_speed) {
+    check::positive("servo bed stiffness", bed_stiffness);
+    check::positive("servo time constant", time_constant);
+    servo_control s;
+    s.target_force = target_force;
+    s.proportional_gain = 1.0 / (bed_stiffness * time_constant);
+    s.integral_gain = s.proportional_gain / (4.0 * time_constant);
+    s.max_speed = max_speed;
+    s.validate();
+    return s;
+  }
+
+  void validate() const {
+    check::non_negative("servo target_force", target_force);
+    check::non_negative("servo proportional_gain", proportional_gain);
+    check::non_negative("servo integral_gain", integral_gain);
+    check::positive("servo max_speed", max_speed);
+    check::non_negative("servo integral_band", integral_band);
+    if (!(proportional_gain > 0.0 || integral_gain > 0.0)) throw parameter_error("servo gains", 0.0, "a positive proportional or integral gain");
+  }
+
+  /// The wall speed along its normal for this step.
+  double update(double measured_force, double dt) {
+    const double error = target_force - measured_force;
+    const double unclamped = proportional_gain * error + integral_gain * (integral + error * dt);
+    const double v = std::clamp(unclamped, -max_speed, max_speed);
+    if (v == unclamped && std::abs(error) < integral_band * target_force) integral += error * dt;  // anti-windup
+    return v;
+  }
+};
+
+}  // namespace tilth
