@@ -11,6 +11,7 @@ add_executable(tilth-tests
   unit/doe_test.cpp
   unit/doe_designs_test.cpp
   unit/doe_surface_test.cpp
+  unit/factory_test.cpp
   validation/hertz_impact_test.cpp
   validation/rolling_friction_test.cpp
   validation/statics_test.cpp
