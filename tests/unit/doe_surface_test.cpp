@@ -4,6 +4,8 @@
 // optimiser on analytic surfaces with known optima.
 #include <doctest/doctest.h>
 
+#include "scratch_path.hpp"
+
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -186,7 +188,7 @@ TEST_CASE("desirability: two conflicting responses meet at the compromise Derrin
 }
 
 TEST_CASE("csv_table names the row, line and column of a bad cell") {
-  const std::string path = "doe_surface_test_bad.csv";
+  const std::string path = tilth_test::scratch("doe_surface_test_bad.csv");
   {
     std::ofstream out(path);
     out << "run,A,B,y\n1,-1,-1,3\n# comment\n2,1,x,4\n";

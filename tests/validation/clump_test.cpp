@@ -5,6 +5,8 @@
 // 0.5 degree); a clump dropped on a plane never gains energy; soil shapes and CSV templates.
 #include <doctest/doctest.h>
 
+#include "scratch_path.hpp"
+
 #include <cmath>
 #include <fstream>
 #include <numbers>
@@ -203,17 +205,17 @@ TEST_CASE("soil clump shapes stay within their radial size; CSV templates read a
   }
   CHECK_THROWS_AS(tilth::soil_clump(soil_shape::pie, 1e-3, 2e-3), tilth::parameter_error);
   {
-    std::ofstream out("clump_template_test.csv");
+    std::ofstream out(tilth_test::scratch("clump_template_test.csv"));
     out << "x,y,z,r\n0,0,0,1\n1.5,0,0,1\n";
   }
-  const auto t = tilth::clump_template_from_csv("clump_template_test.csv", 1e-3);
+  const auto t = tilth::clump_template_from_csv(tilth_test::scratch("clump_template_test.csv"), 1e-3);
   REQUIRE(t.members.size() == 2);
   CHECK(t.members[1].offset.x() == doctest::Approx(1.5e-3));
   {
-    std::ofstream out("clump_template_bad.csv");
+    std::ofstream out(tilth_test::scratch("clump_template_bad.csv"));
     out << "x,y,z,r\n0,0,0,1\n1.5,0,0,-1\n";
   }
-  CHECK_THROWS_AS(tilth::clump_template_from_csv("clump_template_bad.csv"), tilth::io::csv_error);
+  CHECK_THROWS_AS(tilth::clump_template_from_csv(tilth_test::scratch("clump_template_bad.csv")), tilth::io::csv_error);
 }
 
 }  // TEST_SUITE

@@ -4,6 +4,8 @@
 // trips and refusals; prescribed motion; wall torque; a servo holding 100 kPa on a bed.
 #include <doctest/doctest.h>
 
+#include "scratch_path.hpp"
+
 #include <cmath>
 #include <fstream>
 #include <numbers>
@@ -12,6 +14,7 @@
 #include "tilth/geometry/box_walls.hpp"
 #include "tilth/core/random_stream.hpp"
 #include "tilth/io/stl_reader.hpp"
+#include "tilth/io/wall_recorder.hpp"
 #include "tilth/neighbour/brute_force.hpp"
 #include "tilth/simulation.hpp"
 
@@ -133,15 +136,15 @@ TEST_CASE("cylinder walls: a sphere rests inside a tube and on a roller at the H
 TEST_CASE("STL: ASCII and binary round trips with a unit scale; bad files are refused by name") {
   const auto mesh = tilth::rectangle_mesh(tilth::vec3(1, 2, 3), tilth::vec3::UnitX(), tilth::vec3::UnitY(), 5.0, 4.0, 2);
   {
-    std::ofstream out("geometry_test.stl");
+    std::ofstream out(tilth_test::scratch("geometry_test.stl"));
     tilth::io::write_stl_ascii(out, mesh);
   }
-  const auto ascii = tilth::io::read_stl("geometry_test.stl", 1e-3);
+  const auto ascii = tilth::io::read_stl(tilth_test::scratch("geometry_test.stl"), 1e-3);
   REQUIRE(ascii.triangles().size() == mesh.triangles().size());
   CHECK(ascii.vertices().size() == 9);  // welded: a 3 x 3 grid
   CHECK(ascii.bounds().first.x() == doctest::Approx(-4e-3));
   {
-    std::ofstream out("geometry_test_binary.stl", std::ios::binary);
+    std::ofstream out(tilth_test::scratch("geometry_test_binary.stl"), std::ios::binary);
     char header[80] = {};
     out.write(header, 80);
     const auto n = static_cast<std::uint32_t>(mesh.triangles().size());
@@ -155,30 +158,30 @@ TEST_CASE("STL: ASCII and binary round trips with a unit scale; bad files are re
       out.write(reinterpret_cast<const char*>(&attribute), 2);
     }
   }
-  const auto binary = tilth::io::read_stl("geometry_test_binary.stl", 1e-3);
+  const auto binary = tilth::io::read_stl(tilth_test::scratch("geometry_test_binary.stl"), 1e-3);
   CHECK(binary.triangles().size() == mesh.triangles().size());
   CHECK(binary.vertices().size() == 9);
   CHECK_THROWS_AS(tilth::io::read_stl("no-such-file.stl"), tilth::parameter_error);
   {
-    std::ofstream out("geometry_test_nan.stl");
+    std::ofstream out(tilth_test::scratch("geometry_test_nan.stl"));
     out << "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 nan\nvertex 0 1 0\nendloop\nendfacet\nendsolid x\n";
   }
-  CHECK_THROWS_AS(tilth::io::read_stl("geometry_test_nan.stl"), tilth::parameter_error);
+  CHECK_THROWS_AS(tilth::io::read_stl(tilth_test::scratch("geometry_test_nan.stl")), tilth::parameter_error);
   {
-    std::ofstream out("geometry_test_degenerate.stl");
+    std::ofstream out(tilth_test::scratch("geometry_test_degenerate.stl"));
     out << "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 2 0 0\nendloop\nendfacet\nendsolid x\n";
   }
   try {
-    (void)tilth::io::read_stl("geometry_test_degenerate.stl");
+    (void)tilth::io::read_stl(tilth_test::scratch("geometry_test_degenerate.stl"));
     FAIL("accepted a degenerate triangle");
   } catch (const tilth::parameter_error& e) {
     CHECK(std::string(e.what()).find("geometry_test_degenerate.stl triangle 0") != std::string::npos);
   }
   {
-    std::ofstream out("geometry_test_truncated.stl", std::ios::binary);
+    std::ofstream out(tilth_test::scratch("geometry_test_truncated.stl"), std::ios::binary);
     out << "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0\n";
   }
-  CHECK_THROWS_AS(tilth::io::read_stl("geometry_test_truncated.stl"), tilth::parameter_error);
+  CHECK_THROWS_AS(tilth::io::read_stl(tilth_test::scratch("geometry_test_truncated.stl")), tilth::parameter_error);
   // Inconsistent winding of neighbours.
   std::vector<tilth::triangle_mesh::triangle> flipped = {{tilth::vec3(0, 0, 0), tilth::vec3(1, 0, 0), tilth::vec3(0, 1, 0)},
                                                          {tilth::vec3(1, 0, 0), tilth::vec3(0, 1, 0), tilth::vec3(1, 1, 0)}};
@@ -216,7 +219,11 @@ TEST_CASE("prescribed motion: a mesh turns by w t and carries a resting sphere; 
   sim_type still(t.materials, t.settings);
   still.add_wall(tilth::plane::through(tilth::vec3::Zero(), tilth::vec3::UnitZ(), t.steel));
   still.add_sphere({tilth::vec3(0.005, 0, r), r, t.grain});
-  still.run(30000);
+  tilth::io::wall_recorder record;
+  still.run(30000, record, 1000);
+  record.write_csv(tilth_test::scratch("geometry_test_walls.csv"));
+  REQUIRE(record.samples().size() == 30);
+  CHECK(record.samples().back().torque.y() == doctest::Approx(still.wall_torque(0).y()));
   const double weight = 2500.0 * 4.0 / 3.0 * pi * r * r * r * 9.81;
   CHECK(still.wall_torque(0).y() == doctest::Approx(0.005 * weight).epsilon(1e-3));
 }
