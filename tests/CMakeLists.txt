@@ -22,7 +22,8 @@ add_executable(tilth-tests
   validation/epsd_test.cpp
   validation/bond_test.cpp
   validation/clump_test.cpp
-  validation/geometry_test.cpp)
+  validation/geometry_test.cpp
+  validation/straw_test.cpp)
 target_link_libraries(tilth-tests PRIVATE tilth::tilth tilth_project_flags doctest::doctest)
 target_include_directories(tilth-tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(tilth-tests PRIVATE TILTH_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
