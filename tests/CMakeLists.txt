@@ -71,6 +71,11 @@ if(TILTH_BUILD_EXAMPLES)
   add_test(NAME program.tilth-contact-curve.bad-input
            COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:tilth-contact-curve>;--law;jkr;--radius;1e-3;--youngs-modulus;1e7;--surface-energy;-0.1"
                    -DEXPECT_RC=2 "-DEXPECT_STDERR=surface-energy" -P ${CMAKE_CURRENT_SOURCE_DIR}/programs/expect_exit.cmake)
+  # tilth-straw-compression: a short segment, briefly compressed, writes its outputs.
+  add_test(NAME program.tilth-straw-compression.help COMMAND tilth-straw-compression --help)
+  add_test(NAME program.tilth-straw-compression.small COMMAND tilth-straw-compression --length 0.006 --max-displacement 2e-4 --quiet
+           --out ${CMAKE_CURRENT_BINARY_DIR}/straw-small)
+  set_tests_properties(program.tilth-straw-compression.small PROPERTIES PASS_REGULAR_EXPRESSION "\"critical_load_N\": [0-9]")
 endif()
 
 # A wrong unit must not compile: the target is built only by this test, which expects failure.

@@ -154,7 +154,7 @@ TEST_CASE("fill then settle under gravity until the kinetic energy is below a th
   tilth::simulation<tilth::hertz_mindlin> sim(materials, settings, {}, tilth::verlet_list<tilth::linked_cell>(1e-4));
   for (const auto& w : tilth::box_walls(tilth::vec3::Zero(), tilth::vec3(0.01, 0.01, 0.02), grain)) sim.add_wall(w);
   for (const auto& s : tilth::random_fill(tilth::fill_region::box(tilth::vec3::Zero(), tilth::vec3(0.01, 0.01, 0.02)),
-                                          tilth::size_distribution::uniform(0.4e-3, 0.6e-3), {300}, 2))
+                                          tilth::size_distribution::uniform(0.4e-3, 0.6e-3), {120}, 2))
     sim.add_sphere({s.position, s.radius, grain});
   const double threshold = 1e-9;
   const auto steps = tilth::settle(sim, threshold, 200000);

@@ -1,0 +1,139 @@
+// tilth-straw-compression: the study's axial compression test of the bonded corn-straw
+// segment. Writes force_displacement.csv, summary.json, force_displacement.png (gnuplot) and,
+// with --vtk, VTK snapshots. See examples/straw_compression/README.md.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "tilth/io/atomic_file.hpp"
+#include "tilth/io/gnuplot.hpp"
+#include "tilth/io/progress_meter.hpp"
+#include "tilth/io/vtk_particles.hpp"
+#include "tilth/straw/straw_compression.hpp"
+
+namespace {
+
+nlohmann::ordered_json families(const std::array<std::size_t, 3>& n) {
+  return {{"skin_skin", n[0]}, {"skin_pulp", n[1]}, {"pulp_pulp", n[2]}};
+}
+
+void write_bonds_vtk(const std::filesystem::path& path, const tilth::particle_store& p, const std::vector<tilth::bond>& bonds) {
+  tilth::io::write_file_atomically(path, [&](std::ostream& out) {
+    std::size_t intact = 0;
+    for (const auto& b : bonds) intact += b.family >= 0 ? 1 : 0;
+    out.precision(9);
+    out << "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"0.1\" byte_order=\"LittleEndian\">\n<PolyData><Piece NumberOfPoints=\""
+        << p.size() << "\" NumberOfLines=\"" << intact << "\">\n<Points><DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+    for (const auto& x : p.position) out << x.x() << ' ' << x.y() << ' ' << x.z() << '\n';
+    out << "</DataArray></Points>\n<CellData Scalars=\"family\"><DataArray type=\"Int32\" Name=\"family\" format=\"ascii\">\n";
+    for (const auto& b : bonds) if (b.family >= 0) out << b.family << '\n';
+    out << "</DataArray></CellData>\n<Lines><DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
+    for (const auto& b : bonds) if (b.family >= 0) out << b.i << ' ' << b.j << '\n';
+    out << "</DataArray><DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
+    for (std::size_t k = 1; k <= intact; ++k) out << 2 * k << '\n';
+    out << "</DataArray></Lines>\n</Piece></PolyData>\n</VTKFile>\n";
+  });
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"tilth-straw-compression: axial compression of the bonded two-material corn-straw segment between steel plates "
+               "(straw-soil study §2-3); SI units"};
+  tilth::straw_compression_setup s;
+  std::string out_dir = "straw-compression-output";
+  bool check_rate = false, vtk = false, quiet = false;
+  auto& g = s.geometry;
+  auto& b = s.bonds;
+  app.add_option("--out", out_dir, "output folder (default straw-compression-output)");
+  app.add_option("--outer-diameter", g.outer_diameter, "segment outer diameter (m; default 0.02)");
+  app.add_option("--length", g.length, "segment length (m; default 0.03)");
+  app.add_option("--skin-radius", g.skin_radius, "skin sphere radius (m; default 0.75e-3)");
+  app.add_option("--pulp-large-radius", g.pulp_large_radius, "large pulp sphere radius (m; default 1.0e-3)");
+  app.add_option("--pulp-small-radius", g.pulp_small_radius, "small pulp sphere radius (m; default 0.5e-3)");
+  app.add_option("--skin-spacing", g.skin_spacing, "skin neighbour distance / skin diameter (default 0.9: overlapping, closed shell)");
+  app.add_option("--pulp-large-fraction", g.pulp_large_fraction, "pulp solid fraction after the large spheres (default 0.18)");
+  app.add_option("--pulp-fraction", g.pulp_fraction, "pulp solid fraction in total (default 0.28)");
+  app.add_option("--contact-radius-multiplier", g.contact_radius_multiplier, "contact radius / physical radius (default 1.2)");
+  app.add_option("--seed", g.seed, "seed of the pulp fill (default 1)");
+  for (auto [name, value, help] : {std::tuple{"--A1", &b.A1, "skin-skin normal stiffness per area (N/m^3)"},
+                                   std::tuple{"--B1", &b.B1, "skin-skin shear stiffness per area (N/m^3)"},
+                                   std::tuple{"--C1", &b.C1, "skin-skin critical normal stress (Pa)"},
+                                   std::tuple{"--D1", &b.D1, "skin-skin critical shear stress (Pa)"},
+                                   std::tuple{"--A2", &b.A2, "skin-pulp normal stiffness per area (N/m^3)"},
+                                   std::tuple{"--B2", &b.B2, "skin-pulp shear stiffness per area (N/m^3)"},
+                                   std::tuple{"--C2", &b.C2, "skin-pulp critical normal stress (Pa)"},
+                                   std::tuple{"--D2", &b.D2, "skin-pulp critical shear stress (Pa)"},
+                                   std::tuple{"--A3", &b.A3, "pulp-pulp normal stiffness per area (N/m^3)"},
+                                   std::tuple{"--B3", &b.B3, "pulp-pulp shear stiffness per area (N/m^3)"},
+                                   std::tuple{"--C3", &b.C3, "pulp-pulp critical normal stress (Pa)"},
+                                   std::tuple{"--D3", &b.D3, "pulp-pulp critical shear stress (Pa)"}}) {
+    std::ostringstream text;
+    text << help << " (default " << *value << ")";
+    app.add_option(name, *value, text.str());
+  }
+  app.add_option("--plate-speed", s.plate_speed, "upper plate speed (m/s; default 0.05, scaled from the study's 2 mm/min)");
+  app.add_option("--max-displacement", s.max_displacement, "plate travel (m; default 3e-3)");
+  app.add_option("--dt", s.time_step, "time step (s; default: automatic, min of the contact limit and the stiffest bond period / 20)");
+  app.add_option("--bond-damping", s.bond_damping_ratio, "bond dashpot damping ratio (default 0: none, as EDEM)");
+  app.add_option("--threads", s.threads, "threads (default 1)");
+  app.add_flag("--check-rate", check_rate, "rerun at half the plate speed and report the change of the critical load");
+  app.add_flag("--vtk", vtk, "write VTK snapshots of the spheres and bonds, before and after");
+  app.add_flag("--quiet", quiet, "no progress on stderr");
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    std::filesystem::create_directories(out_dir);
+    tilth::io::progress_meter meter("compression", 1000, !quiet);
+    s.progress = [&](double f) { meter.update(static_cast<std::uint64_t>(1000.0 * f)); };
+    const auto r = tilth::run_straw_compression(s);
+    meter.update(1000);
+    for (const auto& w : r.warnings) std::fprintf(stderr, "tilth-straw-compression: warning: %s\n", w.c_str());
+    const std::filesystem::path dir(out_dir);
+    tilth::io::write_file_atomically(dir / "force_displacement.csv", [&](std::ostream& out) {
+      out << "displacement_m,force_N,intact_bonds\n";
+      out.precision(10);
+      for (const auto& p : r.curve) out << p.displacement << ',' << p.force << ',' << p.intact_bonds << '\n';
+    });
+    nlohmann::ordered_json j;
+    j["critical_load_N"] = r.critical_load;
+    j["critical_displacement_m"] = r.critical_displacement;
+    j["bonds_before"] = families(r.bonds_before);
+    j["bonds_after"] = families(r.bonds_after);
+    j["spheres"] = {{"skin", r.skin}, {"pulp_large", r.pulp_large}, {"pulp_small", r.pulp_small}};
+    j["pulp_solid_fraction"] = r.pulp_solid_fraction;
+    j["steps"] = r.steps;
+    j["time_step_s"] = r.time_step;
+    j["plate_speed_m_s"] = s.plate_speed;
+    j["wall_time_s"] = r.wall_time;
+    if (check_rate) {
+      auto half = s;
+      half.plate_speed *= 0.5;
+      tilth::io::progress_meter meter2("half speed", 1000, !quiet);
+      half.progress = [&](double f) { meter2.update(static_cast<std::uint64_t>(1000.0 * f)); };
+      const auto h = tilth::run_straw_compression(half);
+      meter2.update(1000);
+      j["check_rate"] = {{"half_speed_critical_load_N", h.critical_load},
+                         {"relative_change", (h.critical_load - r.critical_load) / r.critical_load},
+                         {"wall_time_s", h.wall_time}};
+    }
+    tilth::io::write_file_atomically(dir / "summary.json", [&](std::ostream& out) { out << j.dump(2) << '\n'; });
+    if (vtk) {
+      tilth::io::write_vtk_particles(dir / "spheres_final.vtp", r.final_state);
+      write_bonds_vtk(dir / "bonds_final.vtp", r.final_state, r.final_bonds);
+    }
+    std::ostringstream script;
+    script << "set datafile separator ','\nset xlabel 'plate displacement (mm)'\nset ylabel 'force (N)'\nset grid\nset key off\n"
+           << "set title 'straw axial compression: critical load " << r.critical_load << " N at " << r.critical_displacement * 1e3 << " mm'\n"
+           << "plot '" << (dir / "force_displacement.csv").string() << "' every ::1 using ($1*1000):2 with lines lw 2";
+    tilth::io::plot_png(dir / "force_displacement.png", script.str());
+    std::cout << j.dump(2) << '\n';
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "tilth-straw-compression: %s\n", e.what());
+    return 2;
+  }
+  return 0;
+}
