@@ -275,8 +275,9 @@ class simulation {
     // The drift also measures how far each sphere has moved since the neighbour list was
     // built, in parallel, so no serial pass over all positions is needed each step.
     const vec3* reference = list_size_ == p.size() ? search_.reference_positions() : nullptr;
-    displacement_squared_ = max_over_spheres([&p, g, dt, reference](std::size_t i) {
-      return pass_maxima{0.0, open_step(p, i, g, dt, reference)};
+    const bool bodies = has_bodies_;
+    displacement_squared_ = max_over_spheres([&p, g, dt, reference, bodies](std::size_t i) {
+      return pass_maxima{0.0, open_step(p, i, g, dt, reference, bodies)};
     }).displacement_squared;
     if (has_bodies_) displacement_squared_ = std::max(displacement_squared_, integrate_bodies(false, true, reference).displacement_squared);
     for (std::uint64_t s = 0; s < count; ++s) {
@@ -285,14 +286,14 @@ class simulation {
       reference = list_size_ == p.size() ? search_.reference_positions() : nullptr;
       const bool last = s + 1 == count;
       pass_maxima maxima = last
-          ? max_over_spheres([&p, g, dt](std::size_t i) {
-              if (p.body[i] == no_body) Integrator::kick(p, i, g, dt);
+          ? max_over_spheres([&p, g, dt, bodies](std::size_t i) {
+              if (!bodies || p.body[i] == no_body) Integrator::kick(p, i, g, dt);
               return pass_maxima{p.velocity[i].squaredNorm(), 0.0};
             })
-          : max_over_spheres([&p, g, dt, reference](std::size_t i) {
-              if (p.body[i] == no_body) Integrator::kick(p, i, g, dt);
+          : max_over_spheres([&p, g, dt, reference, bodies](std::size_t i) {
+              if (!bodies || p.body[i] == no_body) Integrator::kick(p, i, g, dt);
               const double speed_squared = p.velocity[i].squaredNorm();
-              return pass_maxima{speed_squared, open_step(p, i, g, dt, reference)};
+              return pass_maxima{speed_squared, open_step(p, i, g, dt, reference, bodies)};
             });
       if (has_bodies_) maxima = larger(maxima, integrate_bodies(true, !last, reference));
       if (!last) displacement_squared_ = maxima.displacement_squared;
@@ -409,8 +410,10 @@ class simulation {
   /// read it, cleared forces; returns the squared drift since the list was built (0 without
   /// reference positions).
   TILTH_INLINE static double open_step(particle_store& p, std::size_t i, const vec3& g, double dt,
-                                       const vec3* reference) {
-    if (p.body[i] != no_body) return 0.0;  // clump members move with their body (integrate_bodies)
+                                       const vec3* reference, bool bodies) {
+    // Clump members move with their body (integrate_bodies). `bodies` is loop-invariant, so
+    // without clumps the compiler unswitches the loop and the body array is never read.
+    if (bodies && p.body[i] != no_body) return 0.0;
     Integrator::kick_drift(p, i, g, dt);
     if constexpr (spin_axis_needed) p.spin_axis[i] = unit_spin(p.angular_velocity[i]);
     p.force[i] = vec3::Zero();
