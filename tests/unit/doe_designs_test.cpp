@@ -45,7 +45,9 @@ TEST_CASE("Plackett-Burman cyclic designs start with the generators published by
                                                 {16, "++++-+-++--+---"},
                                                 {20, "++--++++-+-+----++-"},
                                                 {24, "+++++-+-++--++--+-+----"}};
-  for (const auto& [runs, row] : published) {
+  for (const auto& entry : published) {  // no structured binding: clang 14 cannot capture one
+    const int runs = entry.first;
+    const std::string& row = entry.second;
     CAPTURE(runs);
     const auto d = tilth::doe::plackett_burman(runs);
     for (int c = 0; c < runs - 1; ++c) CHECK(d(0, c) == (row[static_cast<std::size_t>(c)] == '+' ? 1.0 : -1.0));

@@ -48,7 +48,9 @@ TEST_CASE("Box-Behnken worked example (Myers & Montgomery Ex. 7.5): ANOVA with l
       {"B*C", {12.25, 1, 1.195, 0.3241}}};
   std::map<std::string, const tilth::doe::anova_row*> got{{"Model", &a.model}};
   for (const auto& row : a.terms) got[row.source] = &row;
-  for (const auto& [source, p] : book) {
+  for (const auto& entry : book) {  // no structured binding: clang 14 cannot capture one
+    const std::string& source = entry.first;
+    const printed& p = entry.second;
     CAPTURE(source);
     const auto& g = *got.at(source);
     CHECK(std::abs(g.sum_of_squares - p.ss) <= 0.01);

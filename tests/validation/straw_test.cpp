@@ -64,7 +64,8 @@ TEST_CASE("straw generator: counts, containment, bond families, bond radii and r
   CHECK(seen[{0, 900}] > 0);
   CHECK(seen[{1, 1050}] + seen[{1, 750}] > 0);
   CHECK(seen[{2, 1200}] + seen[{2, 900}] + seen[{2, 600}] > 0);
-  for (const auto& [key, count] : seen) {
+  for (const auto& entry : seen) {  // no structured binding: clang 14 cannot capture one
+    const auto& key = entry.first;
     CAPTURE(key.first);
     CAPTURE(key.second);
     const std::vector<long> allowed = key.first == 0 ? std::vector<long>{900} : key.first == 1 ? std::vector<long>{1050, 750} : std::vector<long>{1200, 900, 600};
