@@ -257,16 +257,16 @@ TEST_CASE("a servo holds 100 kPa on a settled granular bed within 2 % after its 
   const double area = side * side, target = 100e3 * area;
   sim.set_servo(lid, tilth::servo_control::for_stiffness(target, 2e5, 2e-3, 0.05));
   std::vector<double> force;
-  sim.run(50000, [&](const auto& t) { force.push_back(-t.wall_force(lid).dot(t.walls()[lid].normal)); }, 10);
-  // After the settling time (the first 0.12 s of 0.2 s), the stress averaged over 1 ms windows
+  sim.run(70000, [&](const auto& t) { force.push_back(-t.wall_force(lid).dot(t.walls()[lid].normal)); }, 10);
+  // After the settling time (the first 0.16 s of 0.28 s), the stress averaged over 1 ms windows
   // (25 samples; the contact vibrations of the lid are ~0.1 ms) stays within 2 %.
   double worst = 0.0;
-  for (std::size_t k = force.size() * 3 / 5; k + 25 <= force.size(); k += 25) {
+  for (std::size_t k = force.size() * 4 / 7; k + 25 <= force.size(); k += 25) {
     double mean = 0.0;
     for (std::size_t m = k; m < k + 25; ++m) mean += force[m] / 25.0;
     worst = std::max(worst, std::abs(mean - target) / target);
   }
-  MESSAGE("servo: target " << target << " N, worst 1 ms mean deviation after 0.12 s " << worst);
+  MESSAGE("servo: target " << target << " N, worst 1 ms mean deviation after 0.16 s " << worst);
   CHECK(worst < 0.02);
 }
 
