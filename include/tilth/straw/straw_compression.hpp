@@ -37,7 +37,10 @@ struct straw_compression_setup {
   double time_step = 0.0;            ///< s; 0: automatic
   double smoothing = 0.05e-3;        ///< m of displacement for the moving average
   double peak_drop = 0.05;           ///< relative drop after a peak that makes it the critical load
-  double bond_damping_ratio = 0.0;   ///< optional bond dashpots (EDEM has none)
+  /// Bond dashpots: 0.3 by default so the scaled plate speed is quasi-static (undamped, the
+  /// critical load still falls from 184 to 144 N as the speed drops from 0.05 to 0.005 m/s on a
+  /// 10 mm segment; damped, halving 0.05 m/s changes it by 1.1 %). EDEM has none: set 0 for parity.
+  double bond_damping_ratio = 0.3;
   int samples = 600;                 ///< points of the force-displacement curve
   int threads = 1;
   std::function<void(double fraction)> progress;  ///< called at every sample, if set
