@@ -75,6 +75,21 @@ int main(int argc, char** argv) {
     text << help << " (default " << *value << ")";
     app.add_option(name, *value, text.str());
   }
+  auto& mp = s.materials;
+  for (auto [prefix, solid] : {std::pair{"skin", &mp.skin}, std::pair{"pulp", &mp.pulp}, std::pair{"steel", &mp.steel}}) {
+    const std::string p = prefix;
+    app.add_option("--" + p + "-density", solid->density, p + " density (kg/m^3; Table 1 default)");
+    app.add_option("--" + p + "-poisson", solid->poisson_ratio, p + " Poisson ratio (Table 1 default)");
+    app.add_option("--" + p + "-shear-modulus", solid->shear_modulus, p + " shear modulus (Pa; Table 1 default)");
+  }
+  for (auto [name, pair] : {std::pair{"skin-steel", &mp.skin_steel}, std::pair{"pulp-steel", &mp.pulp_steel},
+                            std::pair{"skin-skin", &mp.skin_skin}, std::pair{"pulp-pulp", &mp.pulp_pulp},
+                            std::pair{"skin-pulp", &mp.skin_pulp}}) {
+    const std::string n = name;
+    app.add_option("--restitution-" + n, pair->restitution, n + " restitution (Table 1 default)");
+    app.add_option("--friction-" + n, pair->static_friction, n + " static friction (Table 1 default)");
+    app.add_option("--rolling-friction-" + n, pair->rolling_friction, n + " rolling friction (Table 1 default)");
+  }
   app.add_option("--plate-speed", s.plate_speed, "upper plate speed (m/s; default 0.05, scaled from the study's 2 mm/min)");
   app.add_option("--max-displacement", s.max_displacement, "plate travel (m; default 3e-3)");
   app.add_option("--dt", s.time_step, "time step (s; default: automatic, min of the contact limit and the stiffest bond period / 20)");

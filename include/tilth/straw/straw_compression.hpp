@@ -32,6 +32,7 @@ namespace tilth {
 struct straw_compression_setup {
   straw_geometry geometry;
   straw_bond_parameters bonds;
+  straw_material_parameters materials;
   double plate_speed = 0.05;         ///< m/s (scaled; the study: 2 mm/min)
   double max_displacement = 3e-3;    ///< m
   double time_step = 0.0;            ///< s; 0: automatic
@@ -104,7 +105,7 @@ inline straw_compression_result run_straw_compression(const straw_compression_se
   out.pulp_large = layout.pulp_large;
   out.pulp_small = layout.pulp_small;
   out.pulp_solid_fraction = layout.pulp_solid_fraction;
-  straw_materials m = make_straw_materials();
+  straw_materials m = make_straw_materials(s.materials);
   bond_table table = make_straw_bonds(m, s.bonds);
   if (s.bond_damping_ratio > 0.0)
     for (int f = 0; f < 3; ++f) {

@@ -98,30 +98,40 @@ struct straw_bond_parameters {
   double A3 = 6.81e8, B3 = 6.34e7, C3 = 5.50e5, D3 = 3.50e5;  ///< pulp-pulp
 };
 
-/// Materials of the straw model, in this order: skin, pulp, steel (Table 1).
+/// Table 1: solids (density kg/m^3, Poisson, shear modulus Pa) and pair coefficients
+/// (restitution, static friction, rolling friction). The defaults are the study's values.
+struct straw_material_parameters {
+  struct solid { double density, poisson_ratio, shear_modulus; };
+  struct pair { double restitution, static_friction, rolling_friction; };
+  solid skin{614.0, 0.10, 7.43e7}, pulp{185.0, 0.26, 1.92e7}, steel{7800.0, 0.30, 7.10e10};
+  pair skin_steel{0.608, 0.328, 0.112}, pulp_steel{0.358, 0.378, 0.128}, skin_skin{0.481, 0.211, 0.096},
+      pulp_pulp{0.301, 0.487, 0.142}, skin_pulp{0.385, 0.432, 0.118};
+};
+
+/// Materials of the straw model, in this order: skin, pulp, steel.
 struct straw_materials {
   material_table table;
   material_id skin = 0, pulp = 0, steel = 0;
 };
 
-inline straw_materials make_straw_materials() {
+inline straw_materials make_straw_materials(const straw_material_parameters& p = {}) {
   straw_materials m;
-  m.skin = m.table.add(material::from_shear_modulus("skin", 614.0, 7.43e7, 0.10));
-  m.pulp = m.table.add(material::from_shear_modulus("pulp", 185.0, 1.92e7, 0.26));
-  m.steel = m.table.add(material::from_shear_modulus("steel", 7800.0, 7.10e10, 0.30));
+  m.skin = m.table.add(material::from_shear_modulus("skin", p.skin.density, p.skin.shear_modulus, p.skin.poisson_ratio));
+  m.pulp = m.table.add(material::from_shear_modulus("pulp", p.pulp.density, p.pulp.shear_modulus, p.pulp.poisson_ratio));
+  m.steel = m.table.add(material::from_shear_modulus("steel", p.steel.density, p.steel.shear_modulus, p.steel.poisson_ratio));
   m.table.set_default_interaction(0.5, 0.5, 0.0);
-  auto pair = [&](material_id a, material_id b, double e, double mu, double mur) {
+  auto pair = [&](material_id a, material_id b, const straw_material_parameters::pair& v) {
     interaction i;
-    i.restitution = e;
-    i.static_friction = mu;
-    i.rolling_friction = mur;
+    i.restitution = v.restitution;
+    i.static_friction = v.static_friction;
+    i.rolling_friction = v.rolling_friction;
     m.table.set_pair(a, b, i);
   };
-  pair(m.skin, m.steel, 0.608, 0.328, 0.112);
-  pair(m.pulp, m.steel, 0.358, 0.378, 0.128);
-  pair(m.skin, m.skin, 0.481, 0.211, 0.096);
-  pair(m.pulp, m.pulp, 0.301, 0.487, 0.142);
-  pair(m.skin, m.pulp, 0.385, 0.432, 0.118);
+  pair(m.skin, m.steel, p.skin_steel);
+  pair(m.pulp, m.steel, p.pulp_steel);
+  pair(m.skin, m.skin, p.skin_skin);
+  pair(m.pulp, m.pulp, p.pulp_pulp);
+  pair(m.skin, m.pulp, p.skin_pulp);
   return m;
 }
 
