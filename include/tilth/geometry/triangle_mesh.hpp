@@ -178,11 +178,6 @@ class triangle_mesh {
     const auto& tri = triangles_[face];
     return tri[0] == v || tri[1] == v || tri[2] == v;
   }
-  [[nodiscard]] bool vertex_on_edge(std::uint32_t vertex_feature, std::uint32_t edge_feature) const {
-    const auto v = vertex_feature - static_cast<std::uint32_t>(triangles_.size() + edges_.size());
-    const auto& e = edges_[edge_feature - triangles_.size()];
-    return e[0] == v || e[1] == v;
-  }
 
   /// Closest point of triangle abc to p; `corner` (0..2) or `edge` (0: ab, 1: bc, 2: ca) when
   /// it lies on one, both -1 inside the face.
