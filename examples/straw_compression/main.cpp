@@ -54,7 +54,9 @@ int main(int argc, char** argv) {
   app.add_option("--skin-radius", g.skin_radius, "skin sphere radius (m; default 0.75e-3)");
   app.add_option("--pulp-large-radius", g.pulp_large_radius, "large pulp sphere radius (m; default 1.0e-3)");
   app.add_option("--pulp-small-radius", g.pulp_small_radius, "small pulp sphere radius (m; default 0.5e-3)");
-  app.add_option("--skin-spacing", g.skin_spacing, "skin neighbour distance / skin diameter (default 0.9: overlapping, closed shell)");
+  app.add_option("--skin-spacing", g.skin_spacing, "skin neighbour distance / skin diameter (default 1: touching; below 1 the skin overlaps and starts pre-stressed)");
+  bool aligned = false;
+  app.add_flag("--aligned-rings", aligned, "skin rings in aligned columns instead of staggered");
   app.add_option("--pulp-large-fraction", g.pulp_large_fraction, "pulp solid fraction after the large spheres (default 0.18)");
   app.add_option("--pulp-fraction", g.pulp_fraction, "pulp solid fraction in total (default 0.28)");
   app.add_option("--contact-radius-multiplier", g.contact_radius_multiplier, "contact radius / physical radius (default 1.2)");
@@ -95,11 +97,13 @@ int main(int argc, char** argv) {
   app.add_option("--dt", s.time_step, "time step (s; default: automatic, min of the contact limit and the stiffest bond period / 20)");
   app.add_option("--bond-damping", s.bond_damping_ratio, "bond dashpot damping ratio (default 0.3, which makes the default speed quasi-static; 0: none, as EDEM)");
   app.add_option("--threads", s.threads, "threads (default 1)");
+  app.add_flag("--stop-after-yield", s.stop_after_yield, "end the run once the critical load is found (the 5 % drop seen)");
   app.add_flag("--check-rate", check_rate, "rerun at half the plate speed and report the change of the critical load");
   app.add_flag("--vtk", vtk, "write VTK snapshots of the spheres and bonds, before and after");
   app.add_flag("--quiet", quiet, "no progress on stderr");
   CLI11_PARSE(app, argc, argv);
 
+  g.staggered_rings = !aligned;
   try {
     std::filesystem::create_directories(out_dir);
     tilth::io::progress_meter meter("compression", 1000, !quiet);
@@ -116,10 +120,12 @@ int main(int argc, char** argv) {
     nlohmann::ordered_json j;
     j["critical_load_N"] = r.critical_load;
     j["critical_displacement_m"] = r.critical_displacement;
+    j["yielded"] = r.yielded;
     j["bonds_before"] = families(r.bonds_before);
     j["bonds_after"] = families(r.bonds_after);
     j["spheres"] = {{"skin", r.skin}, {"pulp_large", r.pulp_large}, {"pulp_small", r.pulp_small}};
     j["pulp_solid_fraction"] = r.pulp_solid_fraction;
+    j["segment_height_m"] = r.height;
     j["steps"] = r.steps;
     j["time_step_s"] = r.time_step;
     j["plate_speed_m_s"] = s.plate_speed;

@@ -8,6 +8,7 @@
 
 #include "tilth/bond/parallel_bonds.hpp"
 #include "tilth/scenario/bond_rig.hpp"
+#include "tilth/straw/straw_compression.hpp"
 #include "tilth/straw/straw_segment.hpp"
 
 TEST_SUITE("validation") {
@@ -15,9 +16,11 @@ TEST_SUITE("validation") {
 TEST_CASE("straw generator: counts, containment, bond families, bond radii and reach") {
   tilth::straw_geometry g;  // the study's defaults: 20 mm x 30 mm, radii 0.75 / 1.0 / 0.5 mm
   const auto layout = tilth::build_straw_layout(g);
-  // Skin: rings on the circle of radius 9.25 mm, neighbours 0.9 x 1.5 mm apart: ceil(2 pi 9.25 / 1.35) = 44 per ring.
+  // Skin: rings on the circle of radius 9.25 mm, touching neighbours 1.5 mm apart: ceil(2 pi 9.25 / 1.5) = 39 per ring.
   const int per_ring = static_cast<int>(std::ceil(2 * std::numbers::pi * g.ring_radius() / (2 * g.skin_radius * g.skin_spacing)));
-  CHECK(per_ring == 44);
+  CHECK(per_ring == 39);
+  CHECK(layout.skin == layout.rings * static_cast<std::size_t>(per_ring));
+  CHECK(layout.height <= g.length);
   CHECK(layout.skin % static_cast<std::size_t>(per_ring) == 0);
   CHECK(layout.skin >= 20u * static_cast<std::size_t>(per_ring));
   CHECK(layout.pulp_large > 100);
@@ -28,7 +31,7 @@ TEST_CASE("straw generator: counts, containment, bond families, bond radii and r
     const double rho = std::hypot(s.position.x(), s.position.y());
     REQUIRE(rho + s.radius <= 0.5 * g.outer_diameter * (1 + 1e-12));
     REQUIRE(s.position.z() - s.radius >= -1e-12);
-    REQUIRE(s.position.z() + s.radius <= g.length * (1 + 1e-12));
+    REQUIRE(s.position.z() + s.radius <= layout.height * (1 + 1e-12));
     if (s.kind != tilth::straw_sphere_kind::skin) REQUIRE(rho + s.radius <= g.pulp_radius() * (1 + 1e-12));
   }
   // Pulp spheres never overlap each other or the skin.
@@ -77,6 +80,65 @@ TEST_CASE("straw generator: counts, containment, bond families, bond radii and r
     if (b.family == 0) { ++skin_bonds[b.i]; ++skin_bonds[b.j]; }
   for (std::size_t i = 0; i < layout.skin; ++i) CHECK(skin_bonds[i] >= 2);
   CHECK_THROWS_AS(tilth::build_straw_layout([] { tilth::straw_geometry bad; bad.outer_diameter = 3e-3; return bad; }()), tilth::parameter_error);
+}
+
+TEST_CASE("straw compression: the elastic start follows the hand calculation of the bonded skin columns") {
+  // Aligned skin rings make the skin a set of straight columns: N_col columns of N_rings touching
+  // spheres, each link a bond (k_n = S_n pi R_B^2, R_B = 1.2 r) in parallel with the Hertz
+  // contact of the two spheres (E*_ss, R* = r/2), and a Hertz contact with each plate (E*_ws,
+  // R* = r) at both ends. Hoop bonds are perpendicular to the load (no first-order share); the
+  // pulp is a few loose spheres with negligible bonds, so the skin carries the load:
+  //   u(F) = 2 delta_plate(F / N_col) + (N_rings - 1) delta_link(F / N_col).
+  tilth::straw_compression_setup s;
+  s.geometry.outer_diameter = 12e-3;
+  s.geometry.length = 8e-3;
+  s.geometry.staggered_rings = false;
+  s.geometry.pulp_large_fraction = 0.004;
+  s.geometry.pulp_fraction = 0.008;
+  s.bonds.A2 = s.bonds.B2 = s.bonds.A3 = s.bonds.B3 = 1e3;
+  s.plate_speed = 0.01;  // quasi-static: links compress at 2.5 mm/s, dashpot forces ~1e-4 of the load
+  s.max_displacement = 0.1e-3;
+  s.samples = 200;
+  const auto r = tilth::run_straw_compression(s);
+  const auto layout = tilth::build_straw_layout(s.geometry);
+  const double columns = tilth::ring_count(s.geometry.ring_radius(), s.geometry.skin_radius, 1.0);
+  const double rings = static_cast<double>(layout.rings);
+  REQUIRE(columns == 22);
+  REQUIRE(rings == 5);
+
+  const double r_s = s.geometry.skin_radius;
+  const double k_bond = s.bonds.A1 * std::numbers::pi * std::pow(1.2 * r_s, 2);
+  const auto& mp = s.materials;
+  const double e_skin = 2 * mp.skin.shear_modulus * (1 + mp.skin.poisson_ratio), e_steel = 2 * mp.steel.shear_modulus * (1 + mp.steel.poisson_ratio);
+  const double e_ss = 1 / (2 * (1 - mp.skin.poisson_ratio * mp.skin.poisson_ratio) / e_skin);
+  const double e_ws = 1 / ((1 - mp.skin.poisson_ratio * mp.skin.poisson_ratio) / e_skin + (1 - mp.steel.poisson_ratio * mp.steel.poisson_ratio) / e_steel);
+  auto solve = [](auto increasing, double value, double hi) {  // x with increasing(x) = value, by bisection on [0, hi]
+    double lo = 0;
+    for (int i = 0; i < 200; ++i) (increasing(0.5 * (lo + hi)) < value ? lo : hi) = 0.5 * (lo + hi);
+    return 0.5 * (lo + hi);
+  };
+  auto plate_delta = [&](double f) { return solve([&](double d) { return 4.0 / 3 * e_ws * std::sqrt(r_s) * std::pow(d, 1.5); }, f, 1e-3); };
+  auto link_delta = [&](double f) {
+    return solve([&](double d) { return k_bond * d + 4.0 / 3 * e_ss * std::sqrt(0.5 * r_s) * std::pow(d, 1.5); }, f, 1e-3);
+  };
+  auto displacement_at = [&](double force) { return 2 * plate_delta(force / columns) + (rings - 1) * link_delta(force / columns); };
+  // Compare every sample past 20 % of the travel (the first part includes the start-up).
+  int compared = 0;
+  double worst = 0.0;
+  for (const auto& p : r.curve) {
+    if (p.displacement < 0.2 * s.max_displacement) continue;
+    const double expected = solve(displacement_at, p.displacement, 1e3);
+    CAPTURE(p.displacement);
+    CAPTURE(expected);
+    CHECK(p.force == doctest::Approx(expected).epsilon(0.03));
+    worst = std::max(worst, std::abs(p.force / expected - 1));
+    ++compared;
+  }
+  CHECK(compared > 100);
+  // The secant stiffness at full travel, for the record: bonds alone would give N_col k_n / (N_rings - 1).
+  MESSAGE("F(0.1 mm) = " << r.curve.back().force << " N; worst deviation from the hand calculation " << worst
+                         << "; bonds alone would give " << columns * k_bond / (rings - 1) * s.max_displacement << " N");
+  CHECK(r.bonds_after == r.bonds_before);  // elastic: nothing broke
 }
 
 }  // TEST_SUITE

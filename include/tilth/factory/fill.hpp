@@ -187,25 +187,32 @@ inline std::vector<placed_sphere> bimodal_fill(const fill_region& region, double
   return f.spheres();
 }
 
+/// Spheres per ring of `ring_fill`: as many as fit at `spacing` diameters around the circle.
+inline int ring_count(double ring_radius, double r, double spacing = 1.0) {
+  return std::max(3, static_cast<int>(std::ceil(2.0 * std::numbers::pi * ring_radius / (2.0 * r * spacing))));
+}
+
 /// Rings of equal spheres (radius r) on the mid-surface of a cylindrical shell about z through
 /// `centre`, from z_low to z_high; neighbours in a ring and between rings sit `spacing` x 2r apart
-/// (< 1 overlaps them, closing the shell); successive rings are turned by half a step.
-inline std::vector<placed_sphere> ring_fill(const vec3& centre, double ring_radius, double r, double z_low, double z_high, double spacing = 1.0) {
+/// (< 1 overlaps them); staggered rings are turned by half a step, aligned ones form columns.
+inline std::vector<placed_sphere> ring_fill(const vec3& centre, double ring_radius, double r, double z_low, double z_high, double spacing = 1.0,
+                                            bool staggered = true) {
   check::positive("ring radius", ring_radius);
   check::positive("sphere radius", r);
   if (!(spacing > 0.0 && spacing <= 2.0)) throw parameter_error("ring spacing", spacing, "(0, 2] sphere diameters");
   if (!(z_high > z_low)) throw parameter_error("ring z range", z_high - z_low, "(0, inf)");
   const double pitch = 2.0 * r * spacing;
-  const int per_ring = std::max(3, static_cast<int>(std::ceil(2.0 * std::numbers::pi * ring_radius / pitch)));
+  const int per_ring = ring_count(ring_radius, r, spacing);
   const double step = 2.0 * std::numbers::pi / per_ring;
-  // Staggered rings: axial pitch so that a sphere and its two neighbours in the next ring are `pitch` apart.
+  // Staggered rings: axial pitch so that a sphere and its two neighbours in the next ring are
+  // `pitch` apart; aligned rings: `pitch` between a sphere and the one above it.
   const double half_chord = 2.0 * ring_radius * std::sin(0.25 * step);
-  const double axial = std::sqrt(std::max(pitch * pitch - half_chord * half_chord, 0.25 * pitch * pitch));
+  const double axial = staggered ? std::sqrt(std::max(pitch * pitch - half_chord * half_chord, 0.25 * pitch * pitch)) : pitch;
   std::vector<placed_sphere> out;
   int ring = 0;
   for (double z = z_low + r; z <= z_high - r + 1e-12 * (z_high - z_low); z += axial, ++ring)
     for (int k = 0; k < per_ring; ++k) {
-      const double phi = (k + 0.5 * (ring % 2)) * step;
+      const double phi = (k + (staggered ? 0.5 * (ring % 2) : 0.0)) * step;
       out.push_back({centre + vec3(ring_radius * std::cos(phi), ring_radius * std::sin(phi), z), r});
     }
   return out;

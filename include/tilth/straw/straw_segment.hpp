@@ -8,10 +8,19 @@
 //
 // Geometry defaults (the study's assumption note): outer diameter 20 mm, length 30 mm, skin
 // radius 0.75 mm, pulp radii 1.0 mm then 0.5 mm. The skin spheres touch the outer surface
-// (ring radius = outer radius - skin radius); the pulp fills the cylinder inside the skin
-// spheres' inner surface, the large spheres to `pulp_large_fraction`, then the small ones to
-// `pulp_fraction` in total (random placement slows above ~0.25, so the defaults are 0.18 and
-// 0.28).
+// (ring radius = outer radius - skin radius), in staggered rings (or aligned ones, for the
+// hand calculation of the axial stiffness); the pulp fills the cylinder inside the skin
+// spheres' inner surface and up to the top of the last skin ring, the large spheres to
+// `pulp_large_fraction`, then the small ones to `pulp_fraction` in total (random placement
+// slows above ~0.25, so the defaults are 0.18 and 0.28).
+//
+// Skin spacing: neighbours touch by default (1.0 diameter apart). Their contact radii overlap
+// by 0.3 mm, so every neighbour is bonded and the shell is closed to pulp (the gap between
+// three touching 0.75 mm spheres admits 0.12 mm). Physically overlapping skin (spacing < 1)
+// is allowed but pre-stressed: the contact law acts wherever physical spheres overlap (as in
+// EDEM), so at 0.9 each skin contact starts with ~4 N of Hertz repulsion that the stress-free
+// bonds must hold, and the plates feel ~130 N before they move.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <numbers>
@@ -30,7 +39,8 @@ struct straw_geometry {
   double outer_diameter = 20e-3;     ///< m
   double length = 30e-3;             ///< m
   double skin_radius = 0.75e-3;      ///< m
-  double skin_spacing = 0.9;         ///< centre distance of skin neighbours / skin diameter (< 1 closes the shell)
+  double skin_spacing = 1.0;         ///< centre distance of skin neighbours / skin diameter (< 1: overlapping, pre-stressed)
+  bool staggered_rings = true;       ///< rings offset by half a sphere (hexagonal shell); false: aligned columns
   double pulp_large_radius = 1.0e-3; ///< m
   double pulp_small_radius = 0.5e-3; ///< m
   double pulp_large_fraction = 0.18; ///< solid fraction of the pulp cylinder after the large spheres
@@ -67,6 +77,8 @@ struct straw_sphere {
 struct straw_layout {
   std::vector<straw_sphere> spheres;
   std::size_t skin = 0, pulp_large = 0, pulp_small = 0;
+  std::size_t rings = 0;             ///< skin rings
+  double height = 0.0;               ///< m; from z = 0 to the top of the highest sphere (<= length)
   double pulp_solid_fraction = 0.0;  ///< pulp sphere volume / pulp cylinder volume
 };
 
@@ -74,10 +86,13 @@ struct straw_layout {
 inline straw_layout build_straw_layout(const straw_geometry& g) {
   g.validate();
   straw_layout out;
-  for (const auto& s : ring_fill(vec3::Zero(), g.ring_radius(), g.skin_radius, 0.0, g.length, g.skin_spacing))
+  for (const auto& s : ring_fill(vec3::Zero(), g.ring_radius(), g.skin_radius, 0.0, g.length, g.skin_spacing, g.staggered_rings))
     out.spheres.push_back({s.position, s.radius, straw_sphere_kind::skin});
   out.skin = out.spheres.size();
-  const auto region = fill_region::cylinder(vec3::Zero(), g.pulp_radius(), 0.0, g.length);
+  for (const auto& s : out.spheres) out.height = std::max(out.height, s.position.z() + s.radius);
+  out.rings = out.skin / static_cast<std::size_t>(ring_count(g.ring_radius(), g.skin_radius, g.skin_spacing));
+  // The pulp ends with the skin, so both plates meet skin and pulp at once.
+  const auto region = fill_region::cylinder(vec3::Zero(), g.pulp_radius(), 0.0, out.height);
   sphere_filler pulp(region, std::max(g.pulp_large_radius, g.pulp_small_radius), g.seed);
   pulp.fill(size_distribution::constant(g.pulp_large_radius), {0, g.pulp_large_fraction});
   out.pulp_large = pulp.spheres().size();
