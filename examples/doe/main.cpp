@@ -23,6 +23,7 @@
 #include "tilth/doe/run_order.hpp"
 #include "tilth/doe/steepest_ascent.hpp"
 #include "tilth/io/csv_table.hpp"
+#include "tilth/io/doe_plots.hpp"
 #include "tilth/io/gnuplot.hpp"
 
 namespace {
@@ -206,25 +207,7 @@ void print_anova(const doe::anova_table& a, const std::string& response) {
 }
 
 void pareto_plot(const doe::anova_table& a, const std::string& png) {
-  std::ostringstream data;
-  std::vector<const doe::anova_row*> rows;
-  for (const auto& t : a.terms) rows.push_back(&t);
-  std::sort(rows.begin(), rows.end(), [](auto* x, auto* y) { return std::abs(x->t_value.value_or(0)) > std::abs(y->t_value.value_or(0)); });
-  std::string path = png + ".dat";
-  tilth::io::write_file_atomically(path, [&](std::ostream& out) {
-    out << "# term |t| sign\n";
-    for (std::size_t i = 0; i < rows.size(); ++i)
-      out << i << " \"" << rows[i]->source << "\" " << std::abs(rows[i]->t_value.value_or(0)) << ' '
-          << (rows[i]->t_value.value_or(0) >= 0 ? 1 : 0) << '\n';
-  });
-  std::ostringstream script;
-  script << "set title 'Pareto chart of effects (|t|)'\nset ylabel '|t value|'\nset style fill solid 0.7\nset boxwidth 0.7\n"
-         << "set xtics rotate by -45\nset key top center\nset yrange [0:*]\n";
-  if (a.t_limit) script << "set arrow from graph 0, first " << *a.t_limit << " to graph 1, first " << *a.t_limit << " nohead dt 2 lw 2 front\n"
-                           << "set label 't limit " << *a.t_limit << "' at graph 0.98, first " << *a.t_limit << " right offset 0,0.7 front\n";
-  script << "plot '" << path << "' using 1:($4==1?$3:1/0):xtic(2) with boxes lc rgb '#d95f02' title 'positive', "
-         << "'' using 1:($4==0?$3:1/0):xtic(2) with boxes lc rgb '#1b9e77' title 'negative'";
-  if (!tilth::io::plot_png(png, script.str())) std::fprintf(stderr, "tilth-doe: gnuplot not available; wrote %s.gp and %s.dat\n", png.c_str(), png.c_str());
+  if (!tilth::io::pareto_plot(a, png)) std::fprintf(stderr, "tilth-doe: gnuplot not available; wrote %s.gp and %s.dat\n", png.c_str(), png.c_str());
 }
 
 // ---- subcommands ----
