@@ -12,6 +12,7 @@ add_executable(tilth-tests
   unit/doe_designs_test.cpp
   unit/doe_surface_test.cpp
   unit/factory_test.cpp
+  unit/straw_calibration_test.cpp
   validation/hertz_impact_test.cpp
   validation/rolling_friction_test.cpp
   validation/statics_test.cpp
@@ -76,6 +77,16 @@ if(TILTH_BUILD_EXAMPLES)
   add_test(NAME program.tilth-straw-compression.small COMMAND tilth-straw-compression --length 0.006 --max-displacement 2e-4 --quiet
            --out ${CMAKE_CURRENT_BINARY_DIR}/straw-small)
   set_tests_properties(program.tilth-straw-compression.small PROPERTIES PASS_REGULAR_EXPRESSION "\"critical_load_N\": [0-9]")
+  # tilth-calibrate-straw: options, a bad fidelity, and (label "long", ~2 min on 2 cores) the quick calibration end to end.
+  add_test(NAME program.tilth-calibrate-straw.help COMMAND tilth-calibrate-straw --help)
+  set_tests_properties(program.tilth-calibrate-straw.help PROPERTIES PASS_REGULAR_EXPRESSION "--fidelity")
+  add_test(NAME program.tilth-calibrate-straw.bad-target
+           COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:tilth-calibrate-straw>;--target;-5;--out;${CMAKE_CURRENT_BINARY_DIR}/calibrate-bad"
+                   -DEXPECT_RC=2 "-DEXPECT_STDERR=target load" -P ${CMAKE_CURRENT_SOURCE_DIR}/programs/expect_exit.cmake)
+  add_test(NAME program.tilth-calibrate-straw.quick COMMAND tilth-calibrate-straw --fidelity quick --quiet
+           --out ${CMAKE_CURRENT_BINARY_DIR}/calibrate-quick)
+  set_tests_properties(program.tilth-calibrate-straw.quick PROPERTIES LABELS long TIMEOUT 1200
+                       PASS_REGULAR_EXPRESSION "\"relative_error\": -?0\\.0[0-2]")
 endif()
 
 # A wrong unit must not compile: the target is built only by this test, which expects failure.
