@@ -143,6 +143,8 @@ int main(int argc, char** argv) {
     }
     tilth::io::write_file_atomically(dir / "summary.json", [&](std::ostream& out) { out << j.dump(2) << '\n'; });
     if (vtk) {
+      tilth::io::write_vtk_particles(dir / "spheres_initial.vtp", r.initial_state);
+      write_bonds_vtk(dir / "bonds_initial.vtp", r.initial_state, r.initial_bonds);
       tilth::io::write_vtk_particles(dir / "spheres_final.vtp", r.final_state);
       write_bonds_vtk(dir / "bonds_final.vtp", r.final_state, r.final_bonds);
     }

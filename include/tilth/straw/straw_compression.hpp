@@ -80,8 +80,8 @@ struct straw_compression_result {
   std::uint64_t steps = 0;
   double time_step = 0.0, wall_time = 0.0;
   std::vector<std::string> warnings;
-  particle_store final_state;
-  std::vector<bond> final_bonds;
+  particle_store initial_state, final_state;  ///< after bond formation, and at the end
+  std::vector<bond> initial_bonds, final_bonds;
 };
 
 struct critical_point {
@@ -171,6 +171,8 @@ inline straw_compression_result run_straw_compression(const straw_compression_se
   sim.set_wall_motion(top, [v = s.plate_speed](double) { return vec3(0, 0, -v); });
   sim.bonds().form_now(sim);
   out.warnings = sim.bonds().warnings();
+  out.initial_state = sim.particles();
+  out.initial_bonds = sim.bonds().bonds();
   for (int f = 0; f < 3; ++f) out.bonds_before[static_cast<std::size_t>(f)] = sim.bonds().formed_count(f);
 
   const double duration = s.max_displacement / s.plate_speed;
