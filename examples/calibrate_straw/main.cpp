@@ -292,7 +292,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   try {
-    settings.path_batch = jobs;
+    // Path steps go in pairs whatever --jobs is, so the runs (and the result) do not depend on it.
     settings.validate();
     const fidelity_level fidelity = make_fidelity(fidelity_name);
     const fs::path out(out_dir);

@@ -96,7 +96,7 @@ struct straw_calibration_settings {
   double significance = 0.05;
   double path_step = 0.5;         ///< coded units of the leading factor per path step (the study: 0.5)
   int max_path_steps = 12;
-  int path_batch = 2;             ///< path steps evaluated at once (the caller's parallelism)
+  int path_batch = 2;             ///< path steps evaluated at once (fixed, so the runs do not depend on the caller's parallelism)
   int centre_points = 5;
   std::uint64_t seed = 1;
 
