@@ -3,6 +3,7 @@
 // steepest ascent -> Box-Behnken -> optimum -> verification), with a Markdown and HTML report.
 // See examples/calibrate_straw/README.md.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -28,7 +29,7 @@ using tilth::calibration_run;
 
 namespace {
 
-constexpr int run_format = 1;  // bump when a run's physics changes, so cached runs are redone
+constexpr int run_format = 2;  // bump when a run's physics changes, so cached runs are redone
 bool progress_line_open = false;  // the progress line has no newline yet: errors start a new line
 
 struct fidelity_level {
@@ -45,9 +46,10 @@ fidelity_level make_fidelity(const std::string& name) {
   if (name == "quick") {
     s.geometry.length = 10e-3;
     s.max_displacement = 2e-3;
-    f.summary = "quick: a 20 mm x 10 mm segment, plate at 0.05 m/s, automatic time step (a smoke test, not the study's specimen)";
+    s.steps_per_bond_period = 20;  // twice the default step: the buckling load is not converged, fine for a smoke test
+    f.summary = "quick: a 20 mm x 10 mm segment, plate at 0.05 m/s, time step the stiffest bond period / 20 (a smoke test: neither the study's specimen nor a converged step)";
   } else if (name == "default") {
-    f.summary = "default: the 20 mm x 30 mm segment, plate at 0.05 m/s, automatic time step (the smaller of the contact limit and the stiffest bond period / 20)";
+    f.summary = "default: the 20 mm x 30 mm segment, plate at 0.05 m/s, automatic time step (the smaller of the contact limit and the stiffest bond period / 40)";
   } else if (name == "study") {
     s.time_step = 5e-7;
     s.plate_speed = 0.025;
@@ -195,6 +197,8 @@ class runner {
     ++simulated_;
     ++done_;
     simulated_seconds_ += result.wall_time;
+    // Where runs stop, as a fraction of the full travel.
+    stop_fraction_sum_ += result.yielded && !result.curve.empty() ? result.curve.back().displacement / setup.max_displacement : 1.0;
     if (static_cast<std::size_t>(slot) < running_.size()) running_[static_cast<std::size_t>(slot)] = 0.0;
     show_locked();
     return result.critical_load;
@@ -206,7 +210,10 @@ class runner {
     if (now - last_ < std::chrono::milliseconds(1000) && done_ < planned_) return;
     last_ = now;
     double in_flight = 0.0;
-    for (double f : running_) in_flight += f;
+    // Runs stop at yield, well before the full travel their progress counts toward: scale the
+    // running ones by where finished runs stopped, so the ETA is not twice too long.
+    const double typical_stop = simulated_ > 0 ? std::clamp(stop_fraction_sum_ / simulated_, 0.05, 1.0) : 0.5;
+    for (double f : running_) in_flight += std::min(1.0, f / typical_stop);
     const double elapsed = std::chrono::duration<double>(now - start_).count();
     // ETA from the simulated runs' pace (reused runs cost nothing).
     const double progress = simulated_ + in_flight;
@@ -231,7 +238,7 @@ class runner {
   std::mutex mutex_;
   std::string stage_ = "start";
   int planned_ = 1, done_ = 0, simulated_ = 0, reused_ = 0;
-  double simulated_seconds_ = 0.0;
+  double simulated_seconds_ = 0.0, stop_fraction_sum_ = 0.0;
   std::vector<double> running_;
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now(), last_{};
 };

@@ -94,7 +94,8 @@ int main(int argc, char** argv) {
   }
   app.add_option("--plate-speed", s.plate_speed, "upper plate speed (m/s; default 0.05, scaled from the study's 2 mm/min)");
   app.add_option("--max-displacement", s.max_displacement, "plate travel (m; default 3e-3)");
-  app.add_option("--dt", s.time_step, "time step (s; default: automatic, min of the contact limit and the stiffest bond period / 20)");
+  app.add_option("--dt", s.time_step, "time step (s; default: automatic, min of the contact limit and the stiffest bond period / 40)");
+  app.add_option("--steps-per-bond-period", s.steps_per_bond_period, "automatic time step: the stiffest bond period over this (default 40)");
   app.add_option("--bond-damping", s.bond_damping_ratio, "bond dashpot damping ratio (default 0.3, which makes the default speed quasi-static; 0: none, as EDEM)");
   app.add_option("--threads", s.threads, "threads (default 1)");
   app.add_flag("--stop-after-yield", s.stop_after_yield, "end the run once the critical load is found (the 5 % drop seen)");

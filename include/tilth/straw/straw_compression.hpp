@@ -13,7 +13,11 @@
 // the plates ring at a fraction of a newton. The displacement at that point is reported with it.
 //
 // Time step: automatic by default, the smaller of the contact limit (0.4 x Rayleigh of the
-// smallest sphere, Hertz at the plate speed) and the stiffest bond's natural period / 20.
+// smallest sphere, Hertz at the plate speed) and the stiffest bond's natural period /
+// `steps_per_bond_period` (40). The elastic slope is right at period / 20, but the critical
+// load - the skin shell buckling - is not: at the study optimum it read 121.4 N at period / 20
+// (1.6 us), 170.0 N at period / 40 (0.8 us) and 173.2 N at 0.5 us (the study's step), so the
+// default takes 40 (1.9 % from the study's step).
 // The study's 2 mm/min cannot be simulated in real time: the default plate speed is scaled
 // (quasi-static check: rerun at half the speed, `check_rate`).
 #include <algorithm>
@@ -39,6 +43,7 @@ struct straw_compression_setup {
   double plate_speed = 0.05;         ///< m/s (scaled; the study: 2 mm/min)
   double max_displacement = 3e-3;    ///< m
   double time_step = 0.0;            ///< s; 0: automatic
+  double steps_per_bond_period = 40; ///< automatic step: the stiffest bond's period over this
   double smoothing = 0.05e-3;        ///< m of displacement for the moving average
   double peak_drop = 0.05;           ///< relative drop after a peak that makes it the critical load
   double min_peak = 5.0;             ///< N; smaller peaks are contact noise, not yield
@@ -57,6 +62,8 @@ struct straw_compression_setup {
     check::positive("max displacement", max_displacement);
     if (max_displacement >= geometry.length) throw parameter_error("max displacement", max_displacement, "(0, length)");
     check::non_negative("time step", time_step);
+    if (!(steps_per_bond_period >= 10.0 && steps_per_bond_period <= 1e4))
+      throw parameter_error("steps per bond period", steps_per_bond_period, "[10, 1e4]");
     check::positive("smoothing", smoothing);
     check::in_open("peak drop", peak_drop, 0.0, 1.0);
     check::non_negative("min peak", min_peak);
@@ -145,7 +152,7 @@ inline straw_compression_result run_straw_compression(const straw_compression_se
     probe.form_now(rig);
     double shortest = std::numeric_limits<double>::infinity();
     for (const bond& b : probe.bonds()) shortest = std::min(shortest, probe.bond_period(rig.particles(), b));
-    if (dt == 0.0) dt = shortest / 20.0;
+    if (dt == 0.0) dt = shortest / s.steps_per_bond_period;
   }
   simulation_settings settings;
   settings.gravity = vec3(0, 0, -9.81);
