@@ -91,10 +91,10 @@ class simulation {
   static_assert(requires { typename ContactLaw::history_type; },
                 "ContactLaw needs a history_type (see contact/contact_model.hpp)");
   static_assert(requires { Integrator::order; }, "Integrator needs a static `order`");
-  static_assert(requires(particle_store& p) {
-    Integrator::kick_drift(p, std::size_t{}, vec3{}, 0.0);
-    Integrator::kick(p, std::size_t{}, vec3{}, 0.0);
-  }, "Integrator needs static kick_drift(store, i, g, dt) and kick(store, i, g, dt)");
+  static_assert(requires(const motion_arrays& s) {
+    Integrator::kick_drift(s, std::size_t{}, vec3{}, 0.0);
+    Integrator::kick(s, std::size_t{}, vec3{}, 0.0);
+  }, "Integrator needs static kick_drift(motion_arrays, i, g, dt) and kick(motion_arrays, i, g, dt)");
 
  public:
   using contact_law_type = ContactLaw;
@@ -262,12 +262,11 @@ class simulation {
     if (count == 0) return;
     if (!time_step_checked_) check_time_step();
     particle_store& p = particles_;
-    const vec3 g = settings_.gravity;
     const double dt = settings_.time_step;
     if (!forces_current_) {
       for_each_sphere([this](std::size_t i) {
         clear_force(i);
-        if constexpr (spin_axis_needed) particles_.spin_axis[i] = unit_spin(particles_.angular_velocity[i]);
+        if (spin_axis_live()) particles_.spin_axis[i] = unit_spin(particles_.angular_velocity[i]);
       });
       accumulate_forces();
       forces_current_ = true;
@@ -275,26 +274,14 @@ class simulation {
     // The drift also measures how far each sphere has moved since the neighbour list was
     // built, in parallel, so no serial pass over all positions is needed each step.
     const vec3* reference = list_size_ == p.size() ? search_.reference_positions() : nullptr;
-    const bool bodies = has_bodies_;
-    displacement_squared_ = max_over_spheres([&p, g, dt, reference, bodies](std::size_t i) {
-      return pass_maxima{0.0, open_step(p, i, g, dt, reference, bodies)};
-    }).displacement_squared;
+    displacement_squared_ = sphere_pass<pass_kind::open>(reference).displacement_squared;
     if (has_bodies_) displacement_squared_ = std::max(displacement_squared_, integrate_bodies(false, true, reference).displacement_squared);
     for (std::uint64_t s = 0; s < count; ++s) {
       advance_geometry(dt);
       accumulate_forces();
       reference = list_size_ == p.size() ? search_.reference_positions() : nullptr;
       const bool last = s + 1 == count;
-      pass_maxima maxima = last
-          ? max_over_spheres([&p, g, dt, bodies](std::size_t i) {
-              if (!bodies || p.body[i] == no_body) Integrator::kick(p, i, g, dt);
-              return pass_maxima{p.velocity[i].squaredNorm(), 0.0};
-            })
-          : max_over_spheres([&p, g, dt, reference, bodies](std::size_t i) {
-              if (!bodies || p.body[i] == no_body) Integrator::kick(p, i, g, dt);
-              const double speed_squared = p.velocity[i].squaredNorm();
-              return pass_maxima{speed_squared, open_step(p, i, g, dt, reference, bodies)};
-            });
+      pass_maxima maxima = last ? sphere_pass<pass_kind::close>(reference) : sphere_pass<pass_kind::close_open>(reference);
       if (has_bodies_) maxima = larger(maxima, integrate_bodies(true, !last, reference));
       if (!last) displacement_squared_ = maxima.displacement_squared;
       time_ += dt;
@@ -406,19 +393,106 @@ class simulation {
     std::uint32_t low = std::numeric_limits<std::uint32_t>::max(), high = 0;
   };
 
-  /// The opening half of a step for sphere i: kick and drift, the spin axis for laws that
-  /// read it, cleared forces; returns the squared drift since the list was built (0 without
-  /// reference positions).
-  TILTH_INLINE static double open_step(particle_store& p, std::size_t i, const vec3& g, double dt,
-                                       const vec3* reference, bool bodies) {
-    // Clump members move with their body (integrate_bodies). `bodies` is loop-invariant, so
-    // without clumps the compiler unswitches the loop and the body array is never read.
-    if (bodies && p.body[i] != no_body) return 0.0;
-    Integrator::kick_drift(p, i, g, dt);
-    if constexpr (spin_axis_needed) p.spin_axis[i] = unit_spin(p.angular_velocity[i]);
-    p.force[i] = vec3::Zero();
-    p.torque[i] = vec3::Zero();
-    return reference ? (p.position[i] - reference[i]).squaredNorm() : 0.0;
+  // ---- the passes over the spheres ----------------------------------------------------
+
+  struct pass_maxima {
+    double speed_squared = 0.0, displacement_squared = 0.0;
+  };
+  static pass_maxima larger(const pass_maxima& a, const pass_maxima& b) {
+    // Keeps a NaN (std::max would drop it).
+    const auto keep = [](double x, double y) { return (y > x || y != y) ? y : x; };
+    return {keep(a.speed_squared, b.speed_squared), keep(a.displacement_squared, b.displacement_squared)};
+  }
+
+  /// What one pass does: open a step (kick, drift, spin axes, cleared forces), close one
+  /// (kick), or close one and open the next.
+  enum class pass_kind { open, close, close_open };
+
+  /// Whether the engine keeps particle_store::spin_axis: the law can read it, and as
+  /// configured does (LIGGGHTS-form rolling does not).
+  [[nodiscard]] bool spin_axis_live() const noexcept {
+    if constexpr (!spin_axis_needed) return false;
+    else if constexpr (requires { law_.reads_spin_axis(); }) return law_.reads_spin_axis();
+    else return true;
+  }
+
+  /// One pass over the spheres in parts; returns the largest squared speed after the closing
+  /// kick and the largest squared drift since `reference` (the positions at the last list
+  /// build; null: not measured). The loop-invariant choices become template arguments, so each
+  /// loop is straight code the compiler schedules freely.
+  template <pass_kind Kind>
+  pass_maxima sphere_pass(const vec3* reference) {
+    const bool bodies = has_bodies_, spin = spin_axis_live(), measure = reference != nullptr;
+    if constexpr (Kind == pass_kind::close) {
+      return bodies ? sphere_pass_parts<Kind, true, false, false>(reference) : sphere_pass_parts<Kind, false, false, false>(reference);
+    } else {
+      if (bodies) {
+        if (spin) return measure ? sphere_pass_parts<Kind, true, true, true>(reference) : sphere_pass_parts<Kind, true, true, false>(reference);
+        return measure ? sphere_pass_parts<Kind, true, false, true>(reference) : sphere_pass_parts<Kind, true, false, false>(reference);
+      }
+      if (spin) return measure ? sphere_pass_parts<Kind, false, true, true>(reference) : sphere_pass_parts<Kind, false, true, false>(reference);
+      return measure ? sphere_pass_parts<Kind, false, false, true>(reference) : sphere_pass_parts<Kind, false, false, false>(reference);
+    }
+  }
+
+  template <pass_kind Kind, bool Bodies, bool Spin, bool Measure>
+  pass_maxima sphere_pass_parts(const vec3* reference) {
+    particle_store& p = particles_;
+    const std::size_t* bounds = part_bounds();
+    part_max_.assign(static_cast<std::size_t>(settings_.threads), pass_maxima{});
+    pass_maxima* const part_max = part_max_.data();
+    const motion_arrays motion = p.motion();
+    vec3* const force = p.force.data();
+    vec3* const torque = p.torque.data();
+    vec3* const spin_axis = p.spin_axis.data();
+    const std::uint32_t* const body = p.body.data();
+    const vec3 g = settings_.gravity;
+    const double dt = settings_.time_step;
+    for_each_part([=](int part) {
+      part_max[part] = sphere_range<Kind, Bodies, Spin, Measure>(motion, force, torque, spin_axis, body, reference,
+                                                                 bounds[part], bounds[part + 1], g, dt);
+    });
+    pass_maxima m;
+    for (const pass_maxima& v : part_max_) m = larger(m, v);
+    return m;
+  }
+
+  /// The pass over spheres [begin, end). Clump members are skipped (integrate_bodies moves
+  /// them). Maxima keep a NaN, so a diverging sphere cannot hide.
+  template <pass_kind Kind, bool Bodies, bool Spin, bool Measure>
+  static pass_maxima sphere_range(const motion_arrays s, vec3* const force, vec3* const torque, vec3* const spin_axis,
+                                  const std::uint32_t* const body, const vec3* const reference, const std::size_t begin,
+                                  const std::size_t end, const vec3 g, const double dt) {
+    const auto keep_larger = [](double& m, double v) { m = (v > m || v != v) ? v : m; };
+    double speed_squared = 0.0, displacement_squared = 0.0;
+    for (std::size_t i = begin; i < end; ++i) {
+      if (Bodies && body[i] != no_body) continue;
+      if constexpr (Kind != pass_kind::open) {
+        Integrator::kick(s, i, g, dt);
+        const vec3& v = s.velocity[i];
+        keep_larger(speed_squared, v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+      }
+      if constexpr (Kind != pass_kind::close) {
+        Integrator::kick_drift(s, i, g, dt);
+        if constexpr (Spin) {
+          const vec3& w = s.angular_velocity[i];
+          const double spin_squared = w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
+          const double inverse = spin_squared > 0.0 ? 1.0 / std::sqrt(spin_squared) : 0.0;
+          for (int c = 0; c < 3; ++c) spin_axis[i][c] = w[c] * inverse;
+        }
+        for (int c = 0; c < 3; ++c) {
+          force[i][c] = 0.0;
+          torque[i][c] = 0.0;
+        }
+        if constexpr (Measure) {
+          const vec3& x = s.position[i];
+          const vec3& x0 = reference[i];
+          const double dx = x[0] - x0[0], dy = x[1] - x0[1], dz = x[2] - x0[2];
+          keep_larger(displacement_squared, dx * dx + dy * dy + dz * dz);
+        }
+      }
+    }
+    return {speed_squared, displacement_squared};
   }
 
   // ---- surfaces: meshes and cylinders ------------------------------------------------------
@@ -839,15 +913,6 @@ class simulation {
     });
   }
 
-  struct pass_maxima {
-    double speed_squared = 0.0, displacement_squared = 0.0;
-  };
-  static pass_maxima larger(const pass_maxima& a, const pass_maxima& b) {
-    // Keeps a NaN (std::max would drop it).
-    const auto keep = [](double x, double y) { return (y > x || y != y) ? y : x; };
-    return {keep(a.speed_squared, b.speed_squared), keep(a.displacement_squared, b.displacement_squared)};
-  }
-
   /// The clumps' half of a pass: sum member forces to each body, close the last step (kick)
   /// and/or open the next (kick, drift, turn), clear member forces, and set the members'
   /// positions, velocities and spins from the body. Returns the members' largest squared speed
@@ -883,29 +948,13 @@ class simulation {
         }
         p.velocity[m] = b.velocity + w.cross(arm);
         p.angular_velocity[m] = w;
-        if constexpr (spin_axis_needed) p.spin_axis[m] = unit_spin(w);
+        if (spin_axis_live()) p.spin_axis[m] = unit_spin(w);
         out.speed_squared = std::max(out.speed_squared, p.velocity[m].squaredNorm());
       }
     }
     return out;
   }
 
-
-  /// Largest f(i) over the spheres, component by component, NaN if any is NaN.
-  template <class F>
-  pass_maxima max_over_spheres(F f) {
-    const std::size_t* b = part_bounds();
-    part_max_.assign(static_cast<std::size_t>(settings_.threads), pass_maxima{});
-    pass_maxima* part_max = part_max_.data();
-    for_each_part([f, b, part_max](int part) mutable {
-      pass_maxima m;
-      for (std::size_t i = b[part]; i < b[part + 1]; ++i) m = larger(m, f(i));
-      part_max[part] = m;
-    });
-    pass_maxima m;
-    for (const pass_maxima& v : part_max_) m = larger(m, v);
-    return m;
-  }
 
   static simulation_settings validated(simulation_settings s) {
     check::positive("time_step", s.time_step);

@@ -39,13 +39,13 @@ double break_at(const std::vector<tilth::bond_pull_point>& curve) {
 /// Velocity Verlet that leaves spheres with zero inverse mass where they are (a clamp).
 struct clamped_verlet {
   static constexpr int order = 2;
-  static void kick_drift(tilth::particle_store& p, std::size_t i, const tilth::vec3& g, double dt) {
-    if (p.inverse_mass[i] == 0.0) return;
-    tilth::velocity_verlet::kick_drift(p, i, g, dt);
+  static void kick_drift(const tilth::motion_arrays& s, std::size_t i, const tilth::vec3& g, double dt) {
+    if (s.inverse_mass[i] == 0.0) return;
+    tilth::velocity_verlet::kick_drift(s, i, g, dt);
   }
-  static void kick(tilth::particle_store& p, std::size_t i, const tilth::vec3& g, double dt) {
-    if (p.inverse_mass[i] == 0.0) return;
-    tilth::velocity_verlet::kick(p, i, g, dt);
+  static void kick(const tilth::motion_arrays& s, std::size_t i, const tilth::vec3& g, double dt) {
+    if (s.inverse_mass[i] == 0.0) return;
+    tilth::velocity_verlet::kick(s, i, g, dt);
   }
 };
 

@@ -62,6 +62,10 @@ class contact_model {
   static constexpr bool needs_spin_axis =
       requires { normal_type::needs_spin_axis; } || requires { tangential_type::needs_spin_axis; } ||
       requires { rolling_type::needs_spin_axis; };
+  /// Whether the parts as configured read them (a part may say so with reads_spin_axis()).
+  [[nodiscard]] bool reads_spin_axis() const noexcept {
+    return part_reads_spin_axis(normal_) || part_reads_spin_axis(tangential_) || part_reads_spin_axis(rolling_);
+  }
 
   struct history_type {
     [[no_unique_address]] typename normal_type::history normal{};
@@ -100,6 +104,11 @@ class contact_model {
   rolling_type& rolling() noexcept { return rolling_; }
 
  private:
+  template <class P>
+  static bool part_reads_spin_axis(const P& part) noexcept {
+    if constexpr (requires { part.reads_spin_axis(); }) return part.reads_spin_axis();
+    else return requires { P::needs_spin_axis; };
+  }
   template <class P>
   void assign(const P& part) {
     if constexpr (std::is_same_v<typename P::role, roles::tangential>) tangential_ = part;

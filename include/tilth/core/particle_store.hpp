@@ -27,6 +27,19 @@ struct sphere_spec {
   vec3 angular_velocity = vec3::Zero();
 };
 
+/// The arrays one integration half-step reads and writes, as plain pointers. The engine takes
+/// this view once per pass, so its loop keeps the pointers in registers (a store through the
+/// store's vectors would make the compiler reload them after every write).
+struct motion_arrays {
+  vec3* position;
+  vec3* velocity;
+  vec3* angular_velocity;
+  const vec3* force;
+  const vec3* torque;
+  const double* inverse_mass;
+  const double* inverse_moment_of_inertia;
+};
+
 class particle_store {
  public:
   std::vector<vec3> position;
@@ -48,6 +61,10 @@ class particle_store {
   std::vector<std::uint32_t> body;  ///< owning clump, or no_body
 
   [[nodiscard]] std::size_t size() const noexcept { return position.size(); }
+  [[nodiscard]] motion_arrays motion() noexcept {
+    return {position.data(), velocity.data(), angular_velocity.data(), force.data(), torque.data(),
+            inverse_mass.data(), inverse_moment_of_inertia.data()};
+  }
   [[nodiscard]] bool empty() const noexcept { return position.empty(); }
 
   /// Appends a solid sphere of the given density; returns its index.

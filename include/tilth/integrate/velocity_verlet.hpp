@@ -4,10 +4,13 @@
 // Velocity-dependent forces see the half-step velocity, as in LIGGGHTS nve/sphere.
 //
 // Integrator concept: `static constexpr int order`, and the two per-sphere halves of a step,
-// `kick_drift(store, i, g, dt)` (before the forces) and `kick(store, i, g, dt)` (after).
-// The engine, not the integrator, runs the loops: it fuses the closing kick of one step with
-// the opening kick-drift of the next into one pass over memory when nobody observes the
-// state in between (the arithmetic is the same either way, so results do not depend on it).
+// `kick_drift(motion_arrays, i, g, dt)` (before the forces) and `kick(motion_arrays, i, g, dt)`
+// (after). The engine, not the integrator, runs the loops: it fuses the closing kick of one
+// step with the opening kick-drift of the next into one pass over memory when nobody observes
+// the state in between (the arithmetic is the same either way, so results do not depend on it).
+//
+// Component by component on purpose: Eigen's packet stores are typed may-alias, so a loop of
+// them cannot be vectorised across spheres; scalar stores can (the same IEEE operations).
 #include "tilth/core/inline.hpp"
 #include "tilth/core/particle_store.hpp"
 
@@ -16,17 +19,19 @@ namespace tilth {
 struct velocity_verlet {
   static constexpr int order = 2;
 
-  TILTH_INLINE static void kick_drift(particle_store& p, std::size_t i, const vec3& g, double dt) {
-    const double half = 0.5 * dt;
-    p.velocity[i] += half * (p.inverse_mass[i] * p.force[i] + g);
-    p.angular_velocity[i] += (half * p.inverse_moment_of_inertia[i]) * p.torque[i];
-    p.position[i] += dt * p.velocity[i];
+  TILTH_INLINE static void kick_drift(const motion_arrays& s, std::size_t i, const vec3& g, double dt) {
+    kick(s, i, g, dt);
+    for (int c = 0; c < 3; ++c) s.position[i][c] += dt * s.velocity[i][c];
   }
 
-  TILTH_INLINE static void kick(particle_store& p, std::size_t i, const vec3& g, double dt) {
+  TILTH_INLINE static void kick(const motion_arrays& s, std::size_t i, const vec3& g, double dt) {
     const double half = 0.5 * dt;
-    p.velocity[i] += half * (p.inverse_mass[i] * p.force[i] + g);
-    p.angular_velocity[i] += (half * p.inverse_moment_of_inertia[i]) * p.torque[i];
+    const double inverse_mass = s.inverse_mass[i];
+    const double turn = half * s.inverse_moment_of_inertia[i];
+    for (int c = 0; c < 3; ++c) {
+      s.velocity[i][c] += half * (inverse_mass * s.force[i][c] + g[c]);
+      s.angular_velocity[i][c] += turn * s.torque[i][c];
+    }
   }
 };
 

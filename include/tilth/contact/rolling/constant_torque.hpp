@@ -32,6 +32,8 @@ struct constant_torque {
 
   /// The engine fills contact_kinematics::spin_axis_i/j (w/|w| per sphere, once a step).
   static constexpr bool needs_spin_axis = true;
+  /// The LIGGGHTS form reads the relative spin instead: the engine may skip the axes.
+  [[nodiscard]] bool reads_spin_axis() const noexcept { return form == convention::edem_type_a; }
 
   TILTH_INLINE rolling_torques operator()(const contact_kinematics& k, const pair_parameters& p,
                                           const normal_result& n, history&) const {
