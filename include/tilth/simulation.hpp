@@ -464,16 +464,22 @@ class simulation {
                                   const std::uint32_t* const body, const vec3* const reference, const std::size_t begin,
                                   const std::size_t end, const vec3 g, const double dt) {
     const auto keep_larger = [](double& m, double v) { m = (v > m || v != v) ? v : m; };
+    constexpr bool leapfrog = requires { Integrator::kick_drift_after_kick(s, std::size_t{}, g, dt); };
     double speed_squared = 0.0, displacement_squared = 0.0;
     for (std::size_t i = begin; i < end; ++i) {
       if (Bodies && body[i] != no_body) continue;
-      if constexpr (Kind != pass_kind::open) {
+      if constexpr (Kind == pass_kind::close_open && leapfrog) {
+        // Both half kicks at once; the runaway check reads the half-step speed instead.
+        Integrator::kick_drift_after_kick(s, i, g, dt);
+        const vec3& v = s.velocity[i];
+        keep_larger(speed_squared, v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+      } else if constexpr (Kind != pass_kind::open) {
         Integrator::kick(s, i, g, dt);
         const vec3& v = s.velocity[i];
         keep_larger(speed_squared, v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
       }
+      if constexpr (Kind == pass_kind::open || (Kind == pass_kind::close_open && !leapfrog)) Integrator::kick_drift(s, i, g, dt);
       if constexpr (Kind != pass_kind::close) {
-        Integrator::kick_drift(s, i, g, dt);
         if constexpr (Spin) {
           const vec3& w = s.angular_velocity[i];
           const double spin_squared = w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
@@ -752,6 +758,15 @@ class simulation {
     return {p.force.data(), p.torque.data(), p.position.data(), p.radius.data(), p.material.data()};
   }
 
+  // Scalar stores: Eigen's packet stores are typed may-alias and would make the compiler
+  // reload every pointer and sphere value of the contact loops after each force update.
+  TILTH_INLINE static void add(vec3& to, const vec3& v) {
+    for (int c = 0; c < 3; ++c) to[c] += v[c];
+  }
+  TILTH_INLINE static void subtract(vec3& to, const vec3& v) {
+    for (int c = 0; c < 3; ++c) to[c] -= v[c];
+  }
+
   /// The pair loop over rows [begin, end): forces on spheres in [begin, end) go straight to
   /// the spheres, on partners outside to `ghost`. Returns the number of touching pairs.
   std::size_t pair_rows(std::uint32_t begin, std::uint32_t end, ghost_buffer& ghost) {
@@ -771,6 +786,7 @@ class simulation {
     const ContactLaw law = law_;
     const bool bodies = has_bodies_;
     const std::uint32_t* const body = p.body.data();
+    const contact_arrays view = p.contact_view();
     std::size_t contacts = 0;
     for (std::uint32_t i = begin; i < end; ++i) {
       const vec3 xi = position[i];
@@ -794,16 +810,16 @@ class simulation {
         }
         touching[k] = touch::yes;
         const double distance = std::sqrt(distance_squared);
-        const contact_kinematics kin = make_pair_kinematics(p, i, j, d, distance, dt);
+        const contact_kinematics kin = make_pair_kinematics(view, i, j, d, distance, dt);
         const contact_response r = law(kin, pp, history[k]);
-        force[i] += r.force_on_i;
-        torque[i] += r.torque_on_i;
+        add(force[i], r.force_on_i);
+        add(torque[i], r.torque_on_i);
         if (j >= begin && j < end) {
-          force[j] -= r.force_on_i;
-          torque[j] += r.torque_on_j;
+          subtract(force[j], r.force_on_i);
+          add(torque[j], r.torque_on_j);
         } else {
-          ghost_force[j] -= r.force_on_i;
-          ghost_torque[j] += r.torque_on_j;
+          subtract(ghost_force[j], r.force_on_i);
+          add(ghost_torque[j], r.torque_on_j);
           ghost_low = std::min(ghost_low, j);
           ghost_high = std::max(ghost_high, j + 1);
         }
@@ -826,6 +842,7 @@ class simulation {
     const std::uint32_t* const candidates = wall_candidates_[w].data();
     history_type* const history = wall_history_[w].data();
     const ContactLaw law = law_;
+    const contact_arrays view = p.contact_view();
     vec3 wall_force = vec3::Zero(), torque_sum = vec3::Zero();
     for (std::size_t c = begin; c < end; ++c) {
       const std::uint32_t i = candidates[c];
@@ -836,10 +853,10 @@ class simulation {
         history[c] = history_type{};
         continue;
       }
-      const contact_kinematics kin = make_wall_kinematics(p, i, wall.normal, ri - distance, wall.velocity, dt);
+      const contact_kinematics kin = make_wall_kinematics(view, i, wall.normal, ri - distance, wall.velocity, dt);
       const contact_response r = law(kin, pp, history[c]);
-      force[i] += r.force_on_i;
-      torque[i] += r.torque_on_i;
+      add(force[i], r.force_on_i);
+      add(torque[i], r.torque_on_i);
       wall_force -= r.force_on_i;
       torque_sum -= (position[i] - distance * wall.normal - wall.point).cross(r.force_on_i);  // at the contact point
       contacts += kin.overlap > 0.0 ? 1 : 0;

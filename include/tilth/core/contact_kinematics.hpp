@@ -38,7 +38,7 @@ TILTH_INLINE vec3 unit_spin(const vec3& omega) {
 /// v_t,c = v_t + n x (c_i w_i + c_j w_j) (physics.md §0). One reciprocal, which does not wait
 /// for |d|, gives R* = r_i r_j/(r_i + r_j) and m* = 1/(1/m_i + 1/m_j): the divider is the
 /// scarcest unit of the contact kernel.
-TILTH_INLINE contact_kinematics make_pair_kinematics(const particle_store& p, std::size_t i, std::size_t j,
+TILTH_INLINE contact_kinematics make_pair_kinematics(const contact_arrays& p, std::size_t i, std::size_t j,
                                                      const vec3& offset, double distance, double dt) {
   contact_kinematics k;
   const double radius_i = p.radius[i], radius_j = p.radius[j];
@@ -67,7 +67,7 @@ TILTH_INLINE contact_kinematics make_pair_kinematics(const particle_store& p, st
 
 /// Sphere-wall kinematics: the wall is body j with R_j, m_j -> infinity (R* = R_i, m* = m_i).
 /// `wall_velocity` is the wall's velocity at the contact point.
-TILTH_INLINE contact_kinematics make_wall_kinematics(const particle_store& p, std::size_t i, const vec3& normal,
+TILTH_INLINE contact_kinematics make_wall_kinematics(const contact_arrays& p, std::size_t i, const vec3& normal,
                                                      double overlap, const vec3& wall_velocity, double dt) {
   contact_kinematics k;
   const double radius = p.radius[i];
@@ -88,6 +88,16 @@ TILTH_INLINE contact_kinematics make_wall_kinematics(const particle_store& p, st
   k.moment_of_inertia_j = 0.0;
   k.time_step = dt;
   return k;
+}
+
+/// The same from the store (tests and one-off evaluations; the engine passes its view).
+TILTH_INLINE contact_kinematics make_pair_kinematics(const particle_store& p, std::size_t i, std::size_t j,
+                                                     const vec3& offset, double distance, double dt) {
+  return make_pair_kinematics(p.contact_view(), i, j, offset, distance, dt);
+}
+TILTH_INLINE contact_kinematics make_wall_kinematics(const particle_store& p, std::size_t i, const vec3& normal,
+                                                     double overlap, const vec3& wall_velocity, double dt) {
+  return make_wall_kinematics(p.contact_view(), i, normal, overlap, wall_velocity, dt);
 }
 
 }  // namespace tilth

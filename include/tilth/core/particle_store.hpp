@@ -40,6 +40,17 @@ struct motion_arrays {
   const double* inverse_moment_of_inertia;
 };
 
+/// What the contact kinematics read of each sphere, as plain pointers (same reason).
+struct contact_arrays {
+  const vec3* velocity;
+  const vec3* angular_velocity;
+  const vec3* spin_axis;
+  const double* radius;
+  const double* mass;
+  const double* inverse_mass;
+  const double* moment_of_inertia;
+};
+
 class particle_store {
  public:
   std::vector<vec3> position;
@@ -61,6 +72,10 @@ class particle_store {
   std::vector<std::uint32_t> body;  ///< owning clump, or no_body
 
   [[nodiscard]] std::size_t size() const noexcept { return position.size(); }
+  [[nodiscard]] contact_arrays contact_view() const noexcept {
+    return {velocity.data(), angular_velocity.data(), spin_axis.data(), radius.data(), mass.data(),
+            inverse_mass.data(), moment_of_inertia.data()};
+  }
   [[nodiscard]] motion_arrays motion() noexcept {
     return {position.data(), velocity.data(), angular_velocity.data(), force.data(), torque.data(),
             inverse_mass.data(), inverse_moment_of_inertia.data()};

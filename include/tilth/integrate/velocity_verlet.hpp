@@ -9,6 +9,11 @@
 // step with the opening kick-drift of the next into one pass over memory when nobody observes
 // the state in between (the arithmetic is the same either way, so results do not depend on it).
 //
+// Optionally `kick_drift_after_kick(motion_arrays, i, g, dt)`: the closing half kick of one
+// step and the opening half kick of the next as one full kick (both see the same forces),
+// then the drift - the leapfrog form of the same scheme, which the engine uses between
+// observations (one pass of arithmetic fewer; the same values up to rounding).
+//
 // Component by component on purpose: Eigen's packet stores are typed may-alias, so a loop of
 // them cannot be vectorised across spheres; scalar stores can (the same IEEE operations).
 #include "tilth/core/inline.hpp"
@@ -22,6 +27,16 @@ struct velocity_verlet {
   TILTH_INLINE static void kick_drift(const motion_arrays& s, std::size_t i, const vec3& g, double dt) {
     kick(s, i, g, dt);
     for (int c = 0; c < 3; ++c) s.position[i][c] += dt * s.velocity[i][c];
+  }
+
+  TILTH_INLINE static void kick_drift_after_kick(const motion_arrays& s, std::size_t i, const vec3& g, double dt) {
+    const double inverse_mass = s.inverse_mass[i];
+    const double turn = dt * s.inverse_moment_of_inertia[i];
+    for (int c = 0; c < 3; ++c) {
+      s.velocity[i][c] += dt * (inverse_mass * s.force[i][c] + g[c]);
+      s.angular_velocity[i][c] += turn * s.torque[i][c];
+      s.position[i][c] += dt * s.velocity[i][c];
+    }
   }
 
   TILTH_INLINE static void kick(const motion_arrays& s, std::size_t i, const vec3& g, double dt) {
