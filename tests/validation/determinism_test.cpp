@@ -86,4 +86,28 @@ TEST_CASE("threads outside the valid range are refused") {
   CHECK_THROWS_AS(tilth::make_lattice_benchmark(setup), tilth::parameter_error);
 }
 
+TEST_CASE("an observed run (half kicks) and an unobserved one (leapfrog full kicks) agree to rounding") {
+  // Between observations the engine merges the closing and opening half kicks into one full
+  // kick: the same scheme, rounded differently. On the jammed lattice (~6 loaded contacts a
+  // sphere from the first step) the states may part only by rounding: 1e-15 m after 100
+  // steps, where a different scheme would be off by ~v dt = 1e-8 m at once. (Later the
+  // packing amplifies any rounding, as a change of thread count shows: ~1e-10 m at 200
+  // steps, ~3e-8 m at 2000 steps for both.)
+  tilth::lattice_benchmark_setup setup;
+  setup.n = 6;
+  setup.benchmark = tilth::lattice_benchmark_setup::kind::dense;
+  auto unobserved = tilth::make_lattice_benchmark(setup);
+  auto observed = tilth::make_lattice_benchmark(setup);
+  unobserved.run(100);
+  std::uint64_t looks = 0;
+  observed.run(100, [&looks](const auto&) { ++looks; }, 1);
+  CHECK(looks == 100);
+  CHECK(observed.coordination_number() > 4.0);
+  const double d = largest_position_difference(unobserved.particles(), observed.particles());
+  MESSAGE("largest position difference, observed every step vs not: " << d << " m");
+  CHECK(d > 0.0);  // the two paths did run differently
+  CHECK(d < 1e-12);  // radius 1 mm
+}
+
 }  // TEST_SUITE
+
