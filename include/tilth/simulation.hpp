@@ -271,19 +271,24 @@ class simulation {
       accumulate_forces();
       forces_current_ = true;
     }
-    // The drift also measures how far each sphere has moved since the neighbour list was
-    // built, in parallel, so no serial pass over all positions is needed each step.
+    // Each drift adds dt times the fastest free sphere's drift speed to a bound on how far
+    // any sphere has moved since the neighbour list was built (clump members are measured
+    // exactly); only when the bound reaches half the skin are positions compared (moved_squared).
     const vec3* reference = list_size_ == p.size() ? search_.reference_positions() : nullptr;
-    displacement_squared_ = sphere_pass<pass_kind::open>(reference).displacement_squared;
-    if (has_bodies_) displacement_squared_ = std::max(displacement_squared_, integrate_bodies(false, true, reference).displacement_squared);
+    note_drift(sphere_pass<pass_kind::open>().speed_squared);
+    if (has_bodies_) member_displacement_squared_ = integrate_bodies(false, true, reference).displacement_squared;
     for (std::uint64_t s = 0; s < count; ++s) {
       advance_geometry(dt);
       accumulate_forces();
       reference = list_size_ == p.size() ? search_.reference_positions() : nullptr;
       const bool last = s + 1 == count;
-      pass_maxima maxima = last ? sphere_pass<pass_kind::close>(reference) : sphere_pass<pass_kind::close_open>(reference);
-      if (has_bodies_) maxima = larger(maxima, integrate_bodies(true, !last, reference));
-      if (!last) displacement_squared_ = maxima.displacement_squared;
+      pass_maxima maxima = last ? sphere_pass<pass_kind::close>() : sphere_pass<pass_kind::close_open>();
+      if (!last) note_drift(maxima.speed_squared);
+      if (has_bodies_) {
+        const pass_maxima members = integrate_bodies(true, !last, reference);
+        maxima = larger(maxima, {members.speed_squared, 0.0});
+        if (!last) member_displacement_squared_ = members.displacement_squared;
+      }
       time_ += dt;
       ++step_count_;
       check_runaway(maxima.speed_squared);
@@ -398,10 +403,10 @@ class simulation {
   struct pass_maxima {
     double speed_squared = 0.0, displacement_squared = 0.0;
   };
+  /// The larger of two, keeping a NaN (std::max would drop it).
+  TILTH_INLINE static double larger_of(double x, double y) { return (y > x || y != y) ? y : x; }
   static pass_maxima larger(const pass_maxima& a, const pass_maxima& b) {
-    // Keeps a NaN (std::max would drop it).
-    const auto keep = [](double x, double y) { return (y > x || y != y) ? y : x; };
-    return {keep(a.speed_squared, b.speed_squared), keep(a.displacement_squared, b.displacement_squared)};
+    return {larger_of(a.speed_squared, b.speed_squared), larger_of(a.displacement_squared, b.displacement_squared)};
   }
 
   /// What one pass does: open a step (kick, drift, spin axes, cleared forces), close one
@@ -416,27 +421,19 @@ class simulation {
     else return true;
   }
 
-  /// One pass over the spheres in parts; returns the largest squared speed after the closing
-  /// kick and the largest squared drift since `reference` (the positions at the last list
-  /// build; null: not measured). The loop-invariant choices become template arguments, so each
-  /// loop is straight code the compiler schedules freely.
+  /// One pass over the spheres in parts; returns the largest squared speed of the free
+  /// spheres after the pass (after the drift for the kinds that drift: the drift speed). The
+  /// loop-invariant choices become template arguments, so each loop is straight code the
+  /// compiler schedules freely.
   template <pass_kind Kind>
-  pass_maxima sphere_pass(const vec3* reference) {
-    const bool bodies = has_bodies_, spin = spin_axis_live(), measure = reference != nullptr;
-    if constexpr (Kind == pass_kind::close) {
-      return bodies ? sphere_pass_parts<Kind, true, false, false>(reference) : sphere_pass_parts<Kind, false, false, false>(reference);
-    } else {
-      if (bodies) {
-        if (spin) return measure ? sphere_pass_parts<Kind, true, true, true>(reference) : sphere_pass_parts<Kind, true, true, false>(reference);
-        return measure ? sphere_pass_parts<Kind, true, false, true>(reference) : sphere_pass_parts<Kind, true, false, false>(reference);
-      }
-      if (spin) return measure ? sphere_pass_parts<Kind, false, true, true>(reference) : sphere_pass_parts<Kind, false, true, false>(reference);
-      return measure ? sphere_pass_parts<Kind, false, false, true>(reference) : sphere_pass_parts<Kind, false, false, false>(reference);
-    }
+  pass_maxima sphere_pass() {
+    const bool bodies = has_bodies_, spin = spin_axis_live() && Kind != pass_kind::close;
+    if (bodies) return spin ? sphere_pass_parts<Kind, true, true>() : sphere_pass_parts<Kind, true, false>();
+    return spin ? sphere_pass_parts<Kind, false, true>() : sphere_pass_parts<Kind, false, false>();
   }
 
-  template <pass_kind Kind, bool Bodies, bool Spin, bool Measure>
-  pass_maxima sphere_pass_parts(const vec3* reference) {
+  template <pass_kind Kind, bool Bodies, bool Spin>
+  pass_maxima sphere_pass_parts() {
     particle_store& p = particles_;
     const std::size_t* bounds = part_bounds();
     part_max_.assign(static_cast<std::size_t>(settings_.threads), pass_maxima{});
@@ -449,8 +446,8 @@ class simulation {
     const vec3 g = settings_.gravity;
     const double dt = settings_.time_step;
     for_each_part([=](int part) {
-      part_max[part] = sphere_range<Kind, Bodies, Spin, Measure>(motion, force, torque, spin_axis, body, reference,
-                                                                 bounds[part], bounds[part + 1], g, dt);
+      part_max[part] = sphere_range<Kind, Bodies, Spin>(motion, force, torque, spin_axis, body, bounds[part],
+                                                        bounds[part + 1], g, dt);
     });
     pass_maxima m;
     for (const pass_maxima& v : part_max_) m = larger(m, v);
@@ -458,27 +455,23 @@ class simulation {
   }
 
   /// The pass over spheres [begin, end). Clump members are skipped (integrate_bodies moves
-  /// them). Maxima keep a NaN, so a diverging sphere cannot hide.
-  template <pass_kind Kind, bool Bodies, bool Spin, bool Measure>
+  /// them). The maximum keeps a NaN, so a diverging sphere cannot hide.
+  template <pass_kind Kind, bool Bodies, bool Spin>
   static pass_maxima sphere_range(const motion_arrays s, vec3* const force, vec3* const torque, vec3* const spin_axis,
-                                  const std::uint32_t* const body, const vec3* const reference, const std::size_t begin,
-                                  const std::size_t end, const vec3 g, const double dt) {
-    const auto keep_larger = [](double& m, double v) { m = (v > m || v != v) ? v : m; };
+                                  const std::uint32_t* const body, const std::size_t begin, const std::size_t end,
+                                  const vec3 g, const double dt) {
     constexpr bool leapfrog = requires { Integrator::kick_drift_after_kick(s, std::size_t{}, g, dt); };
-    double speed_squared = 0.0, displacement_squared = 0.0;
+    double speed_squared = 0.0;
     for (std::size_t i = begin; i < end; ++i) {
       if (Bodies && body[i] != no_body) continue;
       if constexpr (Kind == pass_kind::close_open && leapfrog) {
-        // Both half kicks at once; the runaway check reads the half-step speed instead.
-        Integrator::kick_drift_after_kick(s, i, g, dt);
-        const vec3& v = s.velocity[i];
-        keep_larger(speed_squared, v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-      } else if constexpr (Kind != pass_kind::open) {
-        Integrator::kick(s, i, g, dt);
-        const vec3& v = s.velocity[i];
-        keep_larger(speed_squared, v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+        Integrator::kick_drift_after_kick(s, i, g, dt);  // both half kicks at once
+      } else {
+        if constexpr (Kind != pass_kind::open) Integrator::kick(s, i, g, dt);
+        if constexpr (Kind != pass_kind::close) Integrator::kick_drift(s, i, g, dt);
       }
-      if constexpr (Kind == pass_kind::open || (Kind == pass_kind::close_open && !leapfrog)) Integrator::kick_drift(s, i, g, dt);
+      const vec3& v = s.velocity[i];
+      speed_squared = larger_of(speed_squared, v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
       if constexpr (Kind != pass_kind::close) {
         if constexpr (Spin) {
           const vec3& w = s.angular_velocity[i];
@@ -490,15 +483,37 @@ class simulation {
           force[i][c] = 0.0;
           torque[i][c] = 0.0;
         }
-        if constexpr (Measure) {
-          const vec3& x = s.position[i];
-          const vec3& x0 = reference[i];
-          const double dx = x[0] - x0[0], dy = x[1] - x0[1], dz = x[2] - x0[2];
-          keep_larger(displacement_squared, dx * dx + dy * dy + dz * dz);
-        }
       }
     }
-    return {speed_squared, displacement_squared};
+    return {speed_squared, 0.0};
+  }
+
+  /// Adds one drift of the fastest free sphere to the displacement bound (a NaN stays).
+  void note_drift(double drift_speed_squared) { drift_bound_ += settings_.time_step * std::sqrt(drift_speed_squared); }
+
+  /// A bound on the largest squared displacement since the list was built: the drift bound
+  /// and the members' exact displacement. When it passes half the skin (or is NaN) the
+  /// positions are compared with the reference (one parallel pass) and the exact value - a
+  /// tighter bound - replaces it, so the list is rebuilt exactly when a sphere has moved half
+  /// the skin, as with a comparison every step.
+  double moved_squared() {
+    const double half_skin = 0.5 * search_.skin();
+    const double bound = larger_of(drift_bound_ * drift_bound_, member_displacement_squared_);
+    if (bound <= half_skin * half_skin) return bound;
+    const vec3* const reference = search_.reference_positions();
+    const vec3* const position = particles_.position.data();
+    const std::size_t* bounds = part_bounds();
+    part_max_.assign(static_cast<std::size_t>(settings_.threads), pass_maxima{});
+    pass_maxima* const part_max = part_max_.data();
+    for_each_part([=](int part) {
+      double m = 0.0;
+      for (std::size_t i = bounds[part]; i < bounds[part + 1]; ++i) m = larger_of(m, (position[i] - reference[i]).squaredNorm());
+      part_max[part].displacement_squared = m;
+    });
+    double exact = 0.0;
+    for (const pass_maxima& v : part_max_) exact = larger_of(exact, v.displacement_squared);
+    drift_bound_ = std::sqrt(exact);
+    return exact;
   }
 
   // ---- surfaces: meshes and cylinders ------------------------------------------------------
@@ -664,13 +679,14 @@ class simulation {
   /// forces; gravity is the integrator's.
   void accumulate_forces() {
     particle_store& p = particles_;
-    // The drift pass measured the displacement; without a measurement the search checks itself.
+    // The engine bounds the displacement; without reference positions the search checks itself.
     const bool measured = list_size_ == p.size() && search_.reference_positions() != nullptr;
-    const bool rebuilt = measured ? search_.update(p, interaction_margin(), displacement_squared_)
+    const bool rebuilt = measured ? search_.update(p, interaction_margin(), moved_squared())
                                   : search_.update(p, interaction_margin());
     if (rebuilt) {
       list_size_ = p.size();
-      displacement_squared_ = 0.0;
+      drift_bound_ = 0.0;
+      member_displacement_squared_ = 0.0;
       check_domain();
       carry_history(search_.previous_pairs(), pair_history_, search_.pairs(), carried_history_);
       std::swap(pair_history_, carried_history_);
@@ -1228,7 +1244,8 @@ class simulation {
   std::vector<std::size_t> part_bounds_;
   pair_list sorted_pairs_;             ///< the pair list remapped by the last spatial sort
   unsigned builds_since_sort_ = 0;
-  double displacement_squared_ = 0.0;  ///< largest squared drift since the list was built
+  double drift_bound_ = 0.0;                  ///< m: no free sphere moved further since the list was built
+  double member_displacement_squared_ = 0.0;  ///< largest squared clump-member drift since then
   std::size_t list_size_ = 0;          ///< spheres when the list was built
 
   double time_ = 0.0;

@@ -3,6 +3,9 @@
 
 #include <vector>
 
+#include "tilth/core/random_stream.hpp"
+#include "tilth/geometry/box_walls.hpp"
+#include "tilth/neighbour/brute_force.hpp"
 #include "tilth/scenario/lattice_benchmark.hpp"
 
 namespace {
@@ -28,9 +31,49 @@ double largest_position_difference(const tilth::particle_store& a, const tilth::
   return d;
 }
 
+/// A fast gas of 27 spheres in a closed box after `steps`, with the given neighbour search.
+template <class Search>
+tilth::particle_store gas(Search search, std::uint64_t steps, std::uint64_t& rebuilds_or_zero) {
+  tilth::material_table materials;
+  const auto m = materials.add(tilth::material::from_youngs_modulus("grain", 2500, 1e7, 0.3));
+  materials.set_default_interaction(0.8, 0.3, 0.0);
+  const double radius = 1e-3, edge = 0.008;
+  tilth::simulation_settings settings;
+  settings.time_step = 2e-7;
+  settings.gravity = tilth::vec3::Zero();
+  settings.domain_lower = tilth::vec3::Constant(-0.001);
+  settings.domain_upper = tilth::vec3::Constant(edge + 0.001);
+  tilth::simulation<tilth::hertz_mindlin, tilth::no_bonds, tilth::velocity_verlet, Search> sim(materials, settings, {}, search);
+  for (const auto& w : tilth::box_walls(tilth::vec3::Zero(), tilth::vec3::Constant(edge), m)) sim.add_wall(w);
+  tilth::random_stream random(11);
+  for (int z = 0; z < 3; ++z)
+    for (int y = 0; y < 3; ++y)
+      for (int x = 0; x < 3; ++x) {
+        const tilth::vec3 v(random.uniform(-1, 1), random.uniform(-1, 1), random.uniform(-1, 1));
+        sim.add_sphere({tilth::vec3(x + 0.5, y + 0.5, z + 0.5) * (edge / 3), radius, m, 2.0 * v});
+      }
+  sim.run(steps);
+  if constexpr (requires { sim.neighbour_search().builds(); }) rebuilds_or_zero = sim.neighbour_search().builds();
+  return sim.particles();
+}
+
 }  // namespace
 
 TEST_SUITE("validation") {
+
+TEST_CASE("the engine's displacement bound rebuilds the Verlet list in time: a fast gas matches brute force") {
+  // Spheres at up to 3.5 m/s cross the 0.2 mm skin in ~60 steps. The engine bounds their
+  // drift and compares positions only when the bound reaches half the skin; a late rebuild
+  // would lose or delay collisions, and the states would part by far more than rounding.
+  std::uint64_t builds = 0, unused = 0;
+  const tilth::particle_store listed = gas(tilth::verlet_list<tilth::linked_cell>(0.2e-3), 20000, builds);
+  const tilth::particle_store brute = gas(tilth::brute_force{}, 20000, unused);
+  const double d = largest_position_difference(listed, brute);
+  MESSAGE("list builds: " << builds << ", largest position difference vs brute force: " << d << " m");
+  CHECK(builds > 20);
+  CHECK(d < 1e-12);  // radius 1 mm
+}
+
 
 TEST_CASE("a run repeated with the same thread count is identical bit for bit") {
   CHECK(identical(settle(1, 3000), settle(1, 3000)));
