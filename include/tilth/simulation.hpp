@@ -275,23 +275,23 @@ class simulation {
     // any sphere has moved since the neighbour list was built (clump members are measured
     // exactly); only when the bound reaches half the skin are positions compared (moved_squared).
     const vec3* reference = list_size_ == p.size() ? search_.reference_positions() : nullptr;
-    note_drift(sphere_pass<pass_kind::open>().speed_squared);
+    note_drift(sphere_pass<pass_kind::open>());
     if (has_bodies_) member_displacement_squared_ = integrate_bodies(false, true, reference).displacement_squared;
     for (std::uint64_t s = 0; s < count; ++s) {
       advance_geometry(dt);
       accumulate_forces();
       reference = list_size_ == p.size() ? search_.reference_positions() : nullptr;
       const bool last = s + 1 == count;
-      pass_maxima maxima = last ? sphere_pass<pass_kind::close>() : sphere_pass<pass_kind::close_open>();
-      if (!last) note_drift(maxima.speed_squared);
+      double speed_squared = last ? sphere_pass<pass_kind::close>() : sphere_pass<pass_kind::close_open>();
+      if (!last) note_drift(speed_squared);
       if (has_bodies_) {
         const pass_maxima members = integrate_bodies(true, !last, reference);
-        maxima = larger(maxima, {members.speed_squared, 0.0});
+        speed_squared = larger_of(speed_squared, members.speed_squared);
         if (!last) member_displacement_squared_ = members.displacement_squared;
       }
       time_ += dt;
       ++step_count_;
-      check_runaway(maxima.speed_squared);
+      check_runaway(speed_squared);
     }
   }
 
@@ -400,14 +400,12 @@ class simulation {
 
   // ---- the passes over the spheres ----------------------------------------------------
 
+  /// What integrate_bodies reports of the clump members.
   struct pass_maxima {
     double speed_squared = 0.0, displacement_squared = 0.0;
   };
   /// The larger of two, keeping a NaN (std::max would drop it).
   TILTH_INLINE static double larger_of(double x, double y) { return (y > x || y != y) ? y : x; }
-  static pass_maxima larger(const pass_maxima& a, const pass_maxima& b) {
-    return {larger_of(a.speed_squared, b.speed_squared), larger_of(a.displacement_squared, b.displacement_squared)};
-  }
 
   /// What one pass does: open a step (kick, drift, spin axes, cleared forces), close one
   /// (kick), or close one and open the next.
@@ -426,18 +424,15 @@ class simulation {
   /// loop-invariant choices become template arguments, so each loop is straight code the
   /// compiler schedules freely.
   template <pass_kind Kind>
-  pass_maxima sphere_pass() {
+  double sphere_pass() {
     const bool bodies = has_bodies_, spin = spin_axis_live() && Kind != pass_kind::close;
     if (bodies) return spin ? sphere_pass_parts<Kind, true, true>() : sphere_pass_parts<Kind, true, false>();
     return spin ? sphere_pass_parts<Kind, false, true>() : sphere_pass_parts<Kind, false, false>();
   }
 
   template <pass_kind Kind, bool Bodies, bool Spin>
-  pass_maxima sphere_pass_parts() {
+  double sphere_pass_parts() {
     particle_store& p = particles_;
-    const std::size_t* bounds = part_bounds();
-    part_max_.assign(static_cast<std::size_t>(settings_.threads), pass_maxima{});
-    pass_maxima* const part_max = part_max_.data();
     const motion_arrays motion = p.motion();
     vec3* const force = p.force.data();
     vec3* const torque = p.torque.data();
@@ -445,19 +440,28 @@ class simulation {
     const std::uint32_t* const body = p.body.data();
     const vec3 g = settings_.gravity;
     const double dt = settings_.time_step;
-    for_each_part([=](int part) {
-      part_max[part] = sphere_range<Kind, Bodies, Spin>(motion, force, torque, spin_axis, body, bounds[part],
-                                                        bounds[part + 1], g, dt);
+    return largest_over_parts([=](std::size_t begin, std::size_t end) {
+      return sphere_range<Kind, Bodies, Spin>(motion, force, torque, spin_axis, body, begin, end, g, dt);
     });
-    pass_maxima m;
-    for (const pass_maxima& v : part_max_) m = larger(m, v);
+  }
+
+  /// The largest of f(begin, end) over the parts' sphere ranges, run in parallel and combined
+  /// in part order (a NaN is kept).
+  template <class F>
+  double largest_over_parts(F f) {
+    const std::size_t* bounds = part_bounds();
+    part_largest_.assign(static_cast<std::size_t>(settings_.threads), 0.0);
+    double* const part_largest = part_largest_.data();
+    for_each_part([=](int part) { part_largest[part] = f(bounds[part], bounds[part + 1]); });
+    double m = 0.0;
+    for (const double v : part_largest_) m = larger_of(m, v);
     return m;
   }
 
   /// The pass over spheres [begin, end). Clump members are skipped (integrate_bodies moves
   /// them). The maximum keeps a NaN, so a diverging sphere cannot hide.
   template <pass_kind Kind, bool Bodies, bool Spin>
-  static pass_maxima sphere_range(const motion_arrays s, vec3* const force, vec3* const torque, vec3* const spin_axis,
+  static double sphere_range(const motion_arrays s, vec3* const force, vec3* const torque, vec3* const spin_axis,
                                   const std::uint32_t* const body, const std::size_t begin, const std::size_t end,
                                   const vec3 g, const double dt) {
     constexpr bool leapfrog = requires { Integrator::kick_drift_after_kick(s, std::size_t{}, g, dt); };
@@ -485,7 +489,7 @@ class simulation {
         }
       }
     }
-    return {speed_squared, 0.0};
+    return speed_squared;
   }
 
   /// Adds one drift of the fastest free sphere to the displacement bound (a NaN stays).
@@ -502,16 +506,11 @@ class simulation {
     if (bound <= half_skin * half_skin) return bound;
     const vec3* const reference = search_.reference_positions();
     const vec3* const position = particles_.position.data();
-    const std::size_t* bounds = part_bounds();
-    part_max_.assign(static_cast<std::size_t>(settings_.threads), pass_maxima{});
-    pass_maxima* const part_max = part_max_.data();
-    for_each_part([=](int part) {
+    const double exact = largest_over_parts([=](std::size_t begin, std::size_t end) {
       double m = 0.0;
-      for (std::size_t i = bounds[part]; i < bounds[part + 1]; ++i) m = larger_of(m, (position[i] - reference[i]).squaredNorm());
-      part_max[part].displacement_squared = m;
+      for (std::size_t i = begin; i < end; ++i) m = larger_of(m, (position[i] - reference[i]).squaredNorm());
+      return m;
     });
-    double exact = 0.0;
-    for (const pass_maxima& v : part_max_) exact = larger_of(exact, v.displacement_squared);
     drift_bound_ = std::sqrt(exact);
     return exact;
   }
@@ -1240,7 +1239,7 @@ class simulation {
   std::vector<ghost_buffer> part_ghost_;
   std::vector<contact_tally> part_contacts_;
   std::vector<vec3> part_wall_force_;           ///< [part][wall]
-  std::vector<pass_maxima> part_max_;
+  std::vector<double> part_largest_;   ///< per part, for largest_over_parts
   std::vector<std::size_t> part_bounds_;
   pair_list sorted_pairs_;             ///< the pair list remapped by the last spatial sort
   unsigned builds_since_sort_ = 0;
