@@ -100,6 +100,29 @@ TEST_CASE("a sphere rolling across shared mesh edges and vertices sees no force 
   }
 }
 
+TEST_CASE("a flat mesh gives one contact at the plane distance wherever the sphere is, on faces, edges and vertices") {
+  // Above a flat rectangle split into triangles the closest point is always one point: the
+  // query must return exactly one contact, at the height, whichever triangles see it as
+  // face, edge or vertex as rounding falls. Points on a fine grid hit the shared edges,
+  // the diagonals and the vertices exactly.
+  const tilth::triangle_mesh mesh = tilth::rectangle_mesh(tilth::vec3::Zero(), tilth::vec3::UnitX(), tilth::vec3::UnitY(), 0.01, 0.01, 8);
+  std::vector<tilth::mesh_contact> found;
+  int bad = 0, points = 0;
+  const double height = 0.9e-3, reach = 1e-3;
+  for (int a = -40; a <= 40; ++a)
+    for (int b = -40; b <= 40; ++b) {
+      const tilth::vec3 centre(a * 0.01 / 80.0 + 1e-4 * (b % 3), b * 0.01 / 80.0 + 1e-4 * (b % 3), height);
+      found.clear();
+      mesh.contacts(centre, reach, found);
+      ++points;
+      if (found.size() != 1 || std::abs(found[0].distance - height) > 1e-15 || std::abs(found[0].normal.z() - 1.0) > 1e-12) {
+        if (bad++ < 3) MESSAGE("at " << centre.transpose() << ": " << found.size() << " contacts");
+      }
+    }
+  CAPTURE(points);
+  CHECK(bad == 0);
+}
+
 TEST_CASE("cylinder walls: a sphere rests inside a tube and on a roller at the Hertz flat-wall overlap") {
   for (bool inside : {true, false}) {
     CAPTURE(inside);

@@ -126,10 +126,13 @@ class triangle_mesh {
       scratch_.push_back(m);
     }
     const std::size_t first = out.size();
+    // Two triangles may see one closest point as different features when it lies on their
+    // shared edge: one as a face point, the other as an edge point, as rounding falls (fused
+    // multiply-add builds differ here). Points closer than this are one contact.
+    const double same_point_squared = (1e-9 * reach) * (1e-9 * reach);
     for (const mesh_contact& m : scratch_) {
       bool keep = true;
-      for (std::size_t k = first; k < out.size() && keep; ++k) keep = out[k].feature != m.feature;
-      if (keep && m.region != mesh_region::face) {
+      if (m.region != mesh_region::face) {
         // A ghost if a triangle at this edge or vertex is closer (by more than round-off).
         const double closer = m.distance * (1.0 - 1e-12);
         for (const auto& [t, distance] : near_)
@@ -137,6 +140,14 @@ class triangle_mesh {
             keep = false;
             break;
           }
+      }
+      for (std::size_t k = first; k < out.size() && keep; ++k) {
+        if (out[k].feature == m.feature) keep = false;
+        else if ((out[k].point - m.point).squaredNorm() <= same_point_squared) {
+          // The same point: keep the feature of the highest dimension (face, then edge).
+          if (m.region < out[k].region) out[k] = m;
+          keep = false;
+        }
       }
       if (keep) out.push_back(m);
     }
