@@ -3,6 +3,7 @@ project(tilth VERSION 0.1.0
         DESCRIPTION "Header-only C++20 DEM contact mechanics for agricultural granular materials"
         LANGUAGES CXX)
 
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
@@ -47,11 +48,15 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/tilthConfig.cmake
 if(PROJECT_IS_TOP_LEVEL)
   add_library(tilth_project_flags INTERFACE)
   target_compile_options(tilth_project_flags INTERFACE -Wall -Wextra -Wpedantic)
+  # sqrt never sets errno here: without this every sqrt carries a compare and a cold libm call.
+  target_compile_options(tilth_project_flags INTERFACE -fno-math-errno)
   set(TILTH_SANITIZE "" CACHE STRING "Sanitizers for tests and programs, e.g. address,undefined")
   if(TILTH_SANITIZE)
     target_compile_options(tilth_project_flags INTERFACE -fsanitize=${TILTH_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
     target_link_options(tilth_project_flags INTERFACE -fsanitize=${TILTH_SANITIZE})
   endif()
+  include(tilth_instruction_set)
+  tilth_instruction_set(tilth_project_flags)
 endif()
 
 if(TILTH_BUILD_EXAMPLES OR TILTH_BUILD_BENCH)

@@ -1,0 +1,50 @@
+# The instruction set of this project's own programs and tests (never exported: a host
+# project compiles tilth's headers with its own flags).
+#
+#   TILTH_INSTRUCTION_SET=auto     x86-64-v3 (AVX2 + FMA) when the compiler knows it and the
+#                                  machine that builds can run it, else the compiler default
+#   TILTH_INSTRUCTION_SET=generic  the compiler default (binaries for any x86-64; use it when
+#                                  the programs run on another machine than the one that builds)
+#   TILTH_INSTRUCTION_SET=<arch>   -march=<arch>, e.g. native, x86-64-v3, znver4
+#
+# Why: the contact kernel is scalar double arithmetic on short 3-vectors. With two-operand SSE2
+# a third of its instructions are register copies; three-operand AVX and fused multiply-add
+# take the Hertz-Mindlin pair loop from about 400 to 300 instructions per contact. Rounding
+# differs from a generic build (fused multiply-add), so results are reproducible per build,
+# as they are per thread count.
+include(CheckCXXCompilerFlag)
+include(CheckCXXSourceRuns)
+
+set(TILTH_INSTRUCTION_SET "auto" CACHE STRING "Instruction set of tilth's programs and tests: auto, generic, or a -march value")
+
+function(tilth_instruction_set target)
+  set(choice "${TILTH_INSTRUCTION_SET}")
+  if(TILTH_SANITIZE)
+    set(choice generic)  # sanitizer builds check the code, not its speed
+  endif()
+  set(flag "")
+  if(choice STREQUAL "auto")
+    if(NOT CMAKE_CROSSCOMPILING AND CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+      check_cxx_compiler_flag(-march=x86-64-v3 TILTH_COMPILER_HAS_X86_64_V3)
+      if(TILTH_COMPILER_HAS_X86_64_V3)
+        check_cxx_source_runs([=[
+          int main() {
+            __builtin_cpu_init();
+            return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") &&
+                   __builtin_cpu_supports("bmi2") && __builtin_cpu_supports("f16c") ? 0 : 1;
+          }]=] TILTH_MACHINE_RUNS_X86_64_V3)
+        if(TILTH_MACHINE_RUNS_X86_64_V3)
+          set(flag -march=x86-64-v3)
+        endif()
+      endif()
+    endif()
+  elseif(NOT choice STREQUAL "generic")
+    set(flag -march=${choice})
+  endif()
+  if(flag)
+    target_compile_options(${target} INTERFACE ${flag})
+    message(STATUS "tilth: programs and tests built with ${flag} (TILTH_INSTRUCTION_SET=${TILTH_INSTRUCTION_SET}; 'generic' for portable binaries)")
+  else()
+    message(STATUS "tilth: programs and tests built for the compiler's default instruction set (TILTH_INSTRUCTION_SET=${TILTH_INSTRUCTION_SET})")
+  endif()
+endfunction()
