@@ -3,7 +3,9 @@
 // ending with the one line that bench/compare_liggghts.sh reads.
 #include <CLI/CLI.hpp>
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <string>
 
@@ -24,6 +26,26 @@ inline double peak_rss_bytes() {
     status.ignore(1 << 12, '\n');
   }
   return 0.0;
+}
+
+/// FNV-1a over the bits of every position and velocity: equal digests mean bit-identical
+/// states (same build, same thread count -> same digest; a code change that keeps the
+/// arithmetic keeps it too).
+template <class Simulation>
+std::uint64_t state_digest(const Simulation& sim) {
+  std::uint64_t h = 14695981039346656037ull;
+  const auto mix = [&h](double v) {
+    std::uint64_t bits = 0;
+    std::memcpy(&bits, &v, sizeof bits);
+    for (int b = 0; b < 8; ++b) h = (h ^ ((bits >> (8 * b)) & 0xffu)) * 1099511628211ull;
+  };
+  const auto& p = sim.particles();
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (int c = 0; c < 3; ++c) {
+      mix(p.position[i][c]);
+      mix(p.velocity[i][c]);
+    }
+  return h;
 }
 
 inline int run_benchmark(int argc, char** argv, lattice_benchmark_setup::kind kind, int default_n,
@@ -52,8 +74,9 @@ inline int run_benchmark(int argc, char** argv, lattice_benchmark_setup::kind ki
     sim.run(steps - 1);
     const double loop_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const double rate = n * static_cast<double>(steps - 1) / loop_s;
-    std::printf("benchmark=%s N=%.0f steps=%llu threads=%d conventions=%s\n", name, n,
-                static_cast<unsigned long long>(steps), setup.threads, physics.c_str());
+    std::printf("benchmark=%s N=%.0f steps=%llu threads=%d conventions=%s state_digest=%016llx\n", name, n,
+                static_cast<unsigned long long>(steps), setup.threads, physics.c_str(),
+                static_cast<unsigned long long>(state_digest(sim)));
     std::printf("particle_steps_per_s=%.6e loop_s=%.4f coordination=%.4f rss_bytes_per_particle=%.1f\n", rate,
                 loop_s, sim.coordination_number(), peak_rss_bytes() / n);
   } catch (const std::exception& e) {

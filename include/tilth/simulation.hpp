@@ -18,6 +18,7 @@
 // result for the same thread count.
 #include <algorithm>
 #include <cmath>
+#include <concepts>
 #include <cstdint>
 #include <functional>
 #include <limits>
@@ -782,9 +783,131 @@ class simulation {
     for (int c = 0; c < 3; ++c) to[c] -= v[c];
   }
 
+  /// Laws that come in two stages (contact_model does) get the staged pair loop.
+  static constexpr bool staged_law =
+      requires(const ContactLaw& law, const contact_kinematics& k, const pair_parameters& pp, history_type& h,
+               const normal_result& n) {
+        { law.normal_stage(k, pp, h) } -> std::same_as<normal_result>;
+        { law.finish(k, pp, n, h) } -> std::same_as<contact_response>;
+      };
+
   /// The pair loop over rows [begin, end): forces on spheres in [begin, end) go straight to
   /// the spheres, on partners outside to `ghost`. Returns the number of touching pairs.
   std::size_t pair_rows(std::uint32_t begin, std::uint32_t end, ghost_buffer& ghost) {
+    if constexpr (staged_law) return staged_pair_rows(begin, end, ghost);
+    else return single_pass_pair_rows(begin, end, ghost);
+  }
+
+  /// A contact between the two stages of the staged pair loop: what its normal stage computed.
+  struct staged_contact {
+    std::uint32_t i, k;  ///< row sphere, pair-list entry
+    vec3 normal;
+    double overlap, effective_radius, effective_mass, normal_velocity;
+    normal_result normal_part;
+  };
+  /// Contacts per batch (records stay in L1 between the stages; 16 to 128 ran within 2 %).
+  static constexpr std::size_t staged_batch = 32;
+
+  /// The pair loop in two stages over batches of touching pairs: first the geometry and the
+  /// normal law of each (independent of one another, so their square roots and divisions -
+  /// three dependent ones for Hertz - overlap across contacts in the core), then the rest of
+  /// the law and the force updates, in the same contact order as one pass, so the results are
+  /// bit for bit those of single_pass_pair_rows. The latency of those chains, not the
+  /// instruction count, bounded the one-pass loop (measured: removing two square roots of
+  /// Hertz's chain, same instruction count, ran 18 % faster).
+  std::size_t staged_pair_rows(std::uint32_t begin, std::uint32_t end, ghost_buffer& ghost) {
+    particle_store& p = particles_;
+    const auto [force, torque, position, radius, material] = hot_arrays();
+    const pair_parameters* const table = pair_table_.data();
+    const pair_list& list = search_.pairs();
+    const std::uint32_t* const row_start = list.row_start.data();
+    const std::uint32_t* const partner = list.partner.data();
+    history_type* const history = pair_history_.data();
+    touch* const touching = pair_touching_.data();
+    vec3* const ghost_force = ghost.force.data();
+    vec3* const ghost_torque = ghost.torque.data();
+    std::uint32_t ghost_low = ghost.low, ghost_high = ghost.high;
+    const double dt = settings_.time_step;
+    const std::size_t materials = materials_.size();
+    const ContactLaw law = law_;
+    const bool bodies = has_bodies_;
+    const std::uint32_t* const body = p.body.data();
+    const contact_arrays view = p.contact_view();
+    std::size_t contacts = 0;
+    staged_contact batch[staged_batch];
+    std::uint32_t i = begin, k = begin < end ? row_start[begin] : 0;
+    while (i < end) {
+      // Stage 1: up to staged_batch touching pairs, resuming where the last batch stopped.
+      std::size_t count = 0;
+      for (; i < end; ++i, k = row_start[i]) {
+        const vec3 xi = position[i];
+        const double ri = radius[i];
+        const std::size_t row_material = static_cast<std::size_t>(material[i]) * materials;
+        const std::uint32_t row_end = row_start[i + 1];
+        for (; k < row_end && count < staged_batch; ++k) {
+          const std::uint32_t j = partner[k];
+          if (bodies && body[i] == body[j] && body[i] != no_body) continue;  // members of one clump
+          const vec3 d = xi - position[j];
+          const double distance_squared = d.squaredNorm();
+          const double rj = radius[j];
+          const pair_parameters& pp = table[row_material + material[j]];
+          const double reach = ri + rj + law.interaction_range(pp, ri, rj);
+          if (distance_squared >= reach * reach) {
+            // A pair out of reach forgets its history; the flag spares a store per candidate.
+            if (touching[k] == touch::yes) {
+              history[k] = history_type{};
+              touching[k] = touch::no;
+            }
+            continue;
+          }
+          touching[k] = touch::yes;
+          const contact_kinematics kin = make_pair_kinematics(view, i, j, d, std::sqrt(distance_squared), dt);
+          staged_contact& c = batch[count++];
+          c.i = i;
+          c.k = k;
+          c.normal = kin.normal;
+          c.overlap = kin.overlap;
+          c.effective_radius = kin.effective_radius;
+          c.effective_mass = kin.effective_mass;
+          c.normal_velocity = kin.normal_velocity;
+          c.normal_part = law.normal_stage(kin, pp, history[k]);
+        }
+        if (k < row_end) break;  // the batch is full inside this row
+      }
+      // Stage 2: the rest of each contact's law and its force updates, in list order.
+      for (std::size_t c = 0; c < count; ++c) {
+        const staged_contact& s = batch[c];
+        const std::uint32_t si = s.i, j = partner[s.k];
+        const pair_parameters& pp = table[static_cast<std::size_t>(material[si]) * materials + material[j]];
+        contact_kinematics kin;
+        kin.normal = s.normal;
+        kin.overlap = s.overlap;
+        kin.effective_radius = s.effective_radius;
+        kin.effective_mass = s.effective_mass;
+        kin.normal_velocity = s.normal_velocity;
+        complete_pair_kinematics(view, si, j, kin, dt);
+        const contact_response r = law.finish(kin, pp, s.normal_part, history[s.k]);
+        add(force[si], r.force_on_i);
+        add(torque[si], r.torque_on_i);
+        if (j >= begin && j < end) {
+          subtract(force[j], r.force_on_i);
+          add(torque[j], r.torque_on_j);
+        } else {
+          subtract(ghost_force[j], r.force_on_i);
+          add(ghost_torque[j], r.torque_on_j);
+          ghost_low = std::min(ghost_low, j);
+          ghost_high = std::max(ghost_high, j + 1);
+        }
+        contacts += s.overlap > 0.0 ? 1 : 0;
+      }
+    }
+    ghost.low = ghost_low;
+    ghost.high = ghost_high;
+    return contacts;
+  }
+
+  /// The pair loop in one pass, for laws without stages.
+  std::size_t single_pass_pair_rows(std::uint32_t begin, std::uint32_t end, ghost_buffer& ghost) {
     particle_store& p = particles_;
     const auto [force, torque, position, radius, material] = hot_arrays();
     const pair_parameters* const table = pair_table_.data();

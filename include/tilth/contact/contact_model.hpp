@@ -10,6 +10,8 @@
 //   double interaction_range(pair_parameters, r_i, r_j)  reach beyond touching (0 for Hertz;
 //                                                        r_j = +inf for a wall)
 //   contact_response operator()(const contact_kinematics&, const pair_parameters&, history_type&)
+// and, optionally, the same in two stages (normal_stage, then finish), which the engine's pair
+// loop then batches.
 #include <concepts>
 #include <tuple>
 #include <type_traits>
@@ -83,7 +85,17 @@ class contact_model {
   }
 
   TILTH_INLINE contact_response operator()(const contact_kinematics& k, const pair_parameters& p, history_type& h) const {
-    const normal_result n = normal_(k, p, h.normal);
+    return finish(k, p, normal_stage(k, p, h), h);
+  }
+
+  /// operator() in two stages, for engines that evaluate the normal stage of many contacts
+  /// before finishing each (their square-root chains then overlap instead of queueing).
+  /// The normal stage reads only the normal, overlap, R*, m* and normal velocity of `k`.
+  TILTH_INLINE normal_result normal_stage(const contact_kinematics& k, const pair_parameters& p, history_type& h) const {
+    return normal_(k, p, h.normal);
+  }
+  TILTH_INLINE contact_response finish(const contact_kinematics& k, const pair_parameters& p, const normal_result& n,
+                                       history_type& h) const {
     const vec3 tangential_force = tangential_(k, p, n, h.tangential);
     const rolling_torques rolling = rolling_(k, p, n, h.rolling);
     contact_response r;

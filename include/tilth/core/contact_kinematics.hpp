@@ -33,11 +33,30 @@ TILTH_INLINE vec3 unit_spin(const vec3& omega) {
   return spin_squared > 0.0 ? vec3(omega * (1.0 / std::sqrt(spin_squared))) : vec3(vec3::Zero());
 }
 
+/// The rest of the sphere-sphere kinematics from the part a normal law reads (normal, overlap,
+/// R*, m*, normal velocity, already in k): levers, v_t,c = v_t + n x (c_i w_i + c_j w_j)
+/// (physics.md §0), spins and inertias. The engine's staged pair loop evaluates the normal
+/// stage of many contacts first and completes each one's kinematics afterwards with this.
+TILTH_INLINE void complete_pair_kinematics(const contact_arrays& p, std::size_t i, std::size_t j,
+                                           contact_kinematics& k, double dt) {
+  k.lever_i = p.radius[i] - 0.5 * k.overlap;
+  k.lever_j = p.radius[j] - 0.5 * k.overlap;
+  const vec3 relative = p.velocity[i] - p.velocity[j];
+  k.tangential_velocity = relative - k.normal_velocity * k.normal +
+                          k.normal.cross(k.lever_i * p.angular_velocity[i] + k.lever_j * p.angular_velocity[j]);
+  k.angular_velocity_i = p.angular_velocity[i];
+  k.angular_velocity_j = p.angular_velocity[j];
+  k.spin_axis_i = p.spin_axis[i];
+  k.spin_axis_j = p.spin_axis[j];
+  k.moment_of_inertia_i = p.moment_of_inertia[i];
+  k.moment_of_inertia_j = p.moment_of_inertia[j];
+  k.time_step = dt;
+}
+
 /// Sphere-sphere kinematics of spheres i and j of the store, from the centre offset
 /// d = x_i - x_j and its length, already computed by the pair loop.
-/// v_t,c = v_t + n x (c_i w_i + c_j w_j) (physics.md §0). One reciprocal, which does not wait
-/// for |d|, gives R* = r_i r_j/(r_i + r_j) and m* = 1/(1/m_i + 1/m_j): the divider is the
-/// scarcest unit of the contact kernel.
+/// One reciprocal, which does not wait for |d|, gives R* = r_i r_j/(r_i + r_j) and
+/// m* = 1/(1/m_i + 1/m_j): the divider is the scarcest unit of the contact kernel.
 TILTH_INLINE contact_kinematics make_pair_kinematics(const contact_arrays& p, std::size_t i, std::size_t j,
                                                      const vec3& offset, double distance, double dt) {
   contact_kinematics k;
@@ -49,19 +68,8 @@ TILTH_INLINE contact_kinematics make_pair_kinematics(const contact_arrays& p, st
   k.overlap = radius_sum - distance;
   k.effective_radius = radius_i * radius_j * inverse_mass_sum * reciprocal;
   k.effective_mass = radius_sum * reciprocal;
-  k.lever_i = radius_i - 0.5 * k.overlap;
-  k.lever_j = radius_j - 0.5 * k.overlap;
-  const vec3 relative = p.velocity[i] - p.velocity[j];
-  k.normal_velocity = relative.dot(k.normal);
-  k.tangential_velocity = relative - k.normal_velocity * k.normal +
-                          k.normal.cross(k.lever_i * p.angular_velocity[i] + k.lever_j * p.angular_velocity[j]);
-  k.angular_velocity_i = p.angular_velocity[i];
-  k.angular_velocity_j = p.angular_velocity[j];
-  k.spin_axis_i = p.spin_axis[i];
-  k.spin_axis_j = p.spin_axis[j];
-  k.moment_of_inertia_i = p.moment_of_inertia[i];
-  k.moment_of_inertia_j = p.moment_of_inertia[j];
-  k.time_step = dt;
+  k.normal_velocity = (p.velocity[i] - p.velocity[j]).dot(k.normal);
+  complete_pair_kinematics(p, i, j, k, dt);
   return k;
 }
 
