@@ -101,6 +101,14 @@ class simulation {
   using contact_law_type = ContactLaw;
   using history_type = typename ContactLaw::history_type;
   static constexpr bool spin_axis_needed = requires { requires ContactLaw::needs_spin_axis; };
+  /// Laws that come in two stages (contact_model does) get the staged pair loop;
+  /// others (only operator()) the one-pass loop.
+  static constexpr bool staged_law =
+      requires(const ContactLaw& law, const contact_kinematics& k, const pair_parameters& pp, history_type& h,
+               const normal_result& n) {
+        { law.normal_stage(k, pp, h) } -> std::same_as<normal_result>;
+        { law.finish(k, pp, n, h) } -> std::same_as<contact_response>;
+      };
 
   simulation(material_table materials, simulation_settings settings, ContactLaw law = {},
              NeighbourSearch search = {}, BondModel bonds = {})
@@ -782,14 +790,6 @@ class simulation {
   TILTH_INLINE static void subtract(vec3& to, const vec3& v) {
     for (int c = 0; c < 3; ++c) to[c] -= v[c];
   }
-
-  /// Laws that come in two stages (contact_model does) get the staged pair loop.
-  static constexpr bool staged_law =
-      requires(const ContactLaw& law, const contact_kinematics& k, const pair_parameters& pp, history_type& h,
-               const normal_result& n) {
-        { law.normal_stage(k, pp, h) } -> std::same_as<normal_result>;
-        { law.finish(k, pp, n, h) } -> std::same_as<contact_response>;
-      };
 
   /// The pair loop over rows [begin, end): forces on spheres in [begin, end) go straight to
   /// the spheres, on partners outside to `ghost`. Returns the number of touching pairs.

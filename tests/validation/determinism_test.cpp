@@ -31,8 +31,22 @@ double largest_position_difference(const tilth::particle_store& a, const tilth::
   return d;
 }
 
+/// hertz_mindlin through operator() only, as a user-written law would be: the engine then runs
+/// its one-pass pair loop instead of the staged one.
+struct one_pass_hertz_mindlin {
+  using history_type = tilth::hertz_mindlin::history_type;
+  static constexpr bool needs_spin_axis = true;
+  tilth::hertz_mindlin law;
+  [[nodiscard]] double interaction_range(const tilth::pair_parameters& p, double ri, double rj) const {
+    return law.interaction_range(p, ri, rj);
+  }
+  tilth::contact_response operator()(const tilth::contact_kinematics& k, const tilth::pair_parameters& p, history_type& h) const {
+    return law(k, p, h);
+  }
+};
+
 /// A fast gas of 27 spheres in a closed box after `steps`, with the given neighbour search.
-template <class Search>
+template <class Search, class Law = tilth::hertz_mindlin>
 tilth::particle_store gas(Search search, std::uint64_t steps, std::uint64_t& rebuilds_or_zero) {
   tilth::material_table materials;
   const auto m = materials.add(tilth::material::from_youngs_modulus("grain", 2500, 1e7, 0.3));
@@ -43,7 +57,7 @@ tilth::particle_store gas(Search search, std::uint64_t steps, std::uint64_t& reb
   settings.gravity = tilth::vec3::Zero();
   settings.domain_lower = tilth::vec3::Constant(-0.001);
   settings.domain_upper = tilth::vec3::Constant(edge + 0.001);
-  tilth::simulation<tilth::hertz_mindlin, tilth::no_bonds, tilth::velocity_verlet, Search> sim(materials, settings, {}, search);
+  tilth::simulation<Law, tilth::no_bonds, tilth::velocity_verlet, Search> sim(materials, settings, {}, search);
   for (const auto& w : tilth::box_walls(tilth::vec3::Zero(), tilth::vec3::Constant(edge), m)) sim.add_wall(w);
   tilth::random_stream random(11);
   for (int z = 0; z < 3; ++z)
@@ -127,6 +141,24 @@ TEST_CASE("threads outside the valid range are refused") {
   setup.n = 2;
   setup.threads = 0;
   CHECK_THROWS_AS(tilth::make_lattice_benchmark(setup), tilth::parameter_error);
+}
+
+TEST_CASE("the staged pair loop and the one-pass loop compute the same contacts") {
+  // contact_model laws run in two stages over batches of contacts (normal stages first), other
+  // laws in one pass; the arithmetic is the same, in the same order. A fast gas: collisions,
+  // sliding, walls and 20 list builds in 4000 steps. Bit-identical in a generic build; fused
+  // multiply-add may contract the two code shapes differently, so rounding is allowed.
+  std::uint64_t builds_staged = 0, builds_one_pass = 0;
+  const auto staged = gas(tilth::verlet_list<tilth::linked_cell>(2e-4), 4000, builds_staged);
+  const auto one_pass = gas<tilth::verlet_list<tilth::linked_cell>, one_pass_hertz_mindlin>(
+      tilth::verlet_list<tilth::linked_cell>(2e-4), 4000, builds_one_pass);
+  static_assert(tilth::simulation<tilth::hertz_mindlin>::staged_law);
+  static_assert(!tilth::simulation<one_pass_hertz_mindlin>::staged_law);
+  CHECK(builds_staged == builds_one_pass);
+  CHECK(builds_staged > 5);
+  const double d = largest_position_difference(staged, one_pass);
+  MESSAGE("largest position difference, staged vs one pass: " << d << " m after " << builds_staged << " list builds");
+  CHECK(d < 1e-13);  // radius 1 mm
 }
 
 TEST_CASE("an observed run (half kicks) and an unobserved one (leapfrog full kicks) agree to rounding") {
