@@ -30,8 +30,10 @@ function(tilth_instruction_set target)
         check_cxx_source_runs([=[
           int main() {
             __builtin_cpu_init();
-            return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") &&
-                   __builtin_cpu_supports("bmi2") && __builtin_cpu_supports("f16c") ? 0 : 1;
+            // The x86-64-v3 features both GCC and clang can ask for (clang 14 knows no "f16c").
+            return __builtin_cpu_supports("avx") && __builtin_cpu_supports("avx2") &&
+                   __builtin_cpu_supports("fma") && __builtin_cpu_supports("bmi") &&
+                   __builtin_cpu_supports("bmi2") ? 0 : 1;
           }]=] TILTH_MACHINE_RUNS_X86_64_V3)
         if(TILTH_MACHINE_RUNS_X86_64_V3)
           set(flag -march=x86-64-v3)
