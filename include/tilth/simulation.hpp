@@ -808,6 +808,72 @@ class simulation {
   /// Contacts per batch (records stay in L1 between the stages; 16 to 128 ran within 2 %).
   static constexpr std::size_t staged_batch = 32;
 
+  // An enum, not uint8_t: a store through a character type may alias anything and would
+  // force every pointer of the pair loop to be reloaded.
+  enum class touch : std::uint8_t { no, yes };
+  /// What the pair loops read and write, as plain pointers taken once per call (see add()).
+  struct pair_loop_arrays {
+    sphere_arrays spheres;
+    contact_arrays view;
+    const pair_parameters* table;
+    const std::uint32_t* row_start;
+    const std::uint32_t* partner;
+    const std::uint32_t* body;
+    history_type* history;
+    touch* touching;
+    vec3* ghost_force;
+    vec3* ghost_torque;
+    std::size_t materials;
+    double dt;
+    bool bodies;
+  };
+  pair_loop_arrays pair_arrays(ghost_buffer& ghost) {
+    particle_store& p = particles_;
+    const pair_list& list = search_.pairs();
+    return {hot_arrays(), p.contact_view(), pair_table_.data(), list.row_start.data(), list.partner.data(),
+            p.body.data(), pair_history_.data(), pair_touching_.data(), ghost.force.data(), ghost.torque.data(),
+            materials_.size(), settings_.time_step, has_bodies_};
+  }
+
+  /// Candidate k of row i (centre xi, radius ri): whether it is a contact to evaluate, with the
+  /// centre offset and its squared length. A pair out of reach forgets its history; the flag
+  /// spares a store per candidate.
+  TILTH_INLINE static bool in_reach(const pair_loop_arrays& a, const ContactLaw& law, std::uint32_t i, std::uint32_t j,
+                                    std::uint32_t k, const vec3& xi, double ri, std::size_t row_material, vec3& d,
+                                    double& distance_squared) {
+    if (a.bodies && a.body[i] == a.body[j] && a.body[i] != no_body) return false;  // members of one clump
+    d = xi - a.spheres.position[j];
+    distance_squared = d.squaredNorm();
+    const double rj = a.spheres.radius[j];
+    const double reach = ri + rj + law.interaction_range(a.table[row_material + a.spheres.material[j]], ri, rj);
+    if (distance_squared >= reach * reach) {
+      if (a.touching[k] == touch::yes) {
+        a.history[k] = history_type{};
+        a.touching[k] = touch::no;
+      }
+      return false;
+    }
+    a.touching[k] = touch::yes;
+    return true;
+  }
+
+  /// The forces of one pair: on i and on j when j is in [begin, end), else into the ghost buffer.
+  TILTH_INLINE static void apply_pair(const pair_loop_arrays& a, std::uint32_t i, std::uint32_t j, const contact_response& r,
+                                      std::uint32_t begin, std::uint32_t end, std::uint32_t& ghost_low,
+                                      std::uint32_t& ghost_high) {
+    add(a.spheres.force[i], r.force_on_i);
+    add(a.spheres.torque[i], r.torque_on_i);
+    if (j >= begin && j < end) {
+      subtract(a.spheres.force[j], r.force_on_i);
+      add(a.spheres.torque[j], r.torque_on_j);
+    } else {
+      subtract(a.ghost_force[j], r.force_on_i);
+      add(a.ghost_torque[j], r.torque_on_j);
+      ghost_low = std::min(ghost_low, j);
+      ghost_high = std::max(ghost_high, j + 1);
+    }
+  }
+
   /// The pair loop in two stages over batches of touching pairs: first the geometry and the
   /// normal law of each (independent of one another, so their square roots and divisions -
   /// three dependent ones for Hertz - overlap across contacts in the core), then the rest of
@@ -816,52 +882,26 @@ class simulation {
   /// instruction count, bounded the one-pass loop (measured: removing two square roots of
   /// Hertz's chain, same instruction count, ran 18 % faster).
   std::size_t staged_pair_rows(std::uint32_t begin, std::uint32_t end, ghost_buffer& ghost) {
-    particle_store& p = particles_;
-    const auto [force, torque, position, radius, material] = hot_arrays();
-    const pair_parameters* const table = pair_table_.data();
-    const pair_list& list = search_.pairs();
-    const std::uint32_t* const row_start = list.row_start.data();
-    const std::uint32_t* const partner = list.partner.data();
-    history_type* const history = pair_history_.data();
-    touch* const touching = pair_touching_.data();
-    vec3* const ghost_force = ghost.force.data();
-    vec3* const ghost_torque = ghost.torque.data();
-    std::uint32_t ghost_low = ghost.low, ghost_high = ghost.high;
-    const double dt = settings_.time_step;
-    const std::size_t materials = materials_.size();
+    const pair_loop_arrays a = pair_arrays(ghost);
     const ContactLaw law = law_;
-    const bool bodies = has_bodies_;
-    const std::uint32_t* const body = p.body.data();
-    const contact_arrays view = p.contact_view();
+    std::uint32_t ghost_low = ghost.low, ghost_high = ghost.high;
     std::size_t contacts = 0;
     staged_contact batch[staged_batch];
-    std::uint32_t i = begin, k = begin < end ? row_start[begin] : 0;
+    std::uint32_t i = begin, k = begin < end ? a.row_start[begin] : 0;
     while (i < end) {
       // Stage 1: up to staged_batch touching pairs, resuming where the last batch stopped.
       std::size_t count = 0;
-      for (; i < end; ++i, k = row_start[i]) {
-        const vec3 xi = position[i];
-        const double ri = radius[i];
-        const std::size_t row_material = static_cast<std::size_t>(material[i]) * materials;
-        const std::uint32_t row_end = row_start[i + 1];
+      for (; i < end; ++i, k = a.row_start[i]) {
+        const vec3 xi = a.spheres.position[i];
+        const double ri = a.spheres.radius[i];
+        const std::size_t row_material = static_cast<std::size_t>(a.spheres.material[i]) * a.materials;
+        const std::uint32_t row_end = a.row_start[i + 1];
         for (; k < row_end && count < staged_batch; ++k) {
-          const std::uint32_t j = partner[k];
-          if (bodies && body[i] == body[j] && body[i] != no_body) continue;  // members of one clump
-          const vec3 d = xi - position[j];
-          const double distance_squared = d.squaredNorm();
-          const double rj = radius[j];
-          const pair_parameters& pp = table[row_material + material[j]];
-          const double reach = ri + rj + law.interaction_range(pp, ri, rj);
-          if (distance_squared >= reach * reach) {
-            // A pair out of reach forgets its history; the flag spares a store per candidate.
-            if (touching[k] == touch::yes) {
-              history[k] = history_type{};
-              touching[k] = touch::no;
-            }
-            continue;
-          }
-          touching[k] = touch::yes;
-          const contact_kinematics kin = make_pair_kinematics(view, i, j, d, std::sqrt(distance_squared), dt);
+          const std::uint32_t j = a.partner[k];
+          vec3 d;
+          double distance_squared;
+          if (!in_reach(a, law, i, j, k, xi, ri, row_material, d, distance_squared)) continue;
+          const contact_kinematics kin = make_pair_kinematics(a.view, i, j, d, std::sqrt(distance_squared), a.dt);
           staged_contact& c = batch[count++];
           c.i = i;
           c.k = k;
@@ -870,34 +910,23 @@ class simulation {
           c.effective_radius = kin.effective_radius;
           c.effective_mass = kin.effective_mass;
           c.normal_velocity = kin.normal_velocity;
-          c.normal_part = law.normal_stage(kin, pp, history[k]);
+          c.normal_part = law.normal_stage(kin, a.table[row_material + a.spheres.material[j]], a.history[k]);
         }
         if (k < row_end) break;  // the batch is full inside this row
       }
       // Stage 2: the rest of each contact's law and its force updates, in list order.
       for (std::size_t c = 0; c < count; ++c) {
         const staged_contact& s = batch[c];
-        const std::uint32_t si = s.i, j = partner[s.k];
-        const pair_parameters& pp = table[static_cast<std::size_t>(material[si]) * materials + material[j]];
+        const std::uint32_t si = s.i, j = a.partner[s.k];
+        const pair_parameters& pp = a.table[static_cast<std::size_t>(a.spheres.material[si]) * a.materials + a.spheres.material[j]];
         contact_kinematics kin;
         kin.normal = s.normal;
         kin.overlap = s.overlap;
         kin.effective_radius = s.effective_radius;
         kin.effective_mass = s.effective_mass;
         kin.normal_velocity = s.normal_velocity;
-        complete_pair_kinematics(view, si, j, kin, dt);
-        const contact_response r = law.finish(kin, pp, s.normal_part, history[s.k]);
-        add(force[si], r.force_on_i);
-        add(torque[si], r.torque_on_i);
-        if (j >= begin && j < end) {
-          subtract(force[j], r.force_on_i);
-          add(torque[j], r.torque_on_j);
-        } else {
-          subtract(ghost_force[j], r.force_on_i);
-          add(ghost_torque[j], r.torque_on_j);
-          ghost_low = std::min(ghost_low, j);
-          ghost_high = std::max(ghost_high, j + 1);
-        }
+        complete_pair_kinematics(a.view, si, j, kin, a.dt);
+        apply_pair(a, si, j, law.finish(kin, pp, s.normal_part, a.history[s.k]), begin, end, ghost_low, ghost_high);
         contacts += s.overlap > 0.0 ? 1 : 0;
       }
     }
@@ -908,59 +937,22 @@ class simulation {
 
   /// The pair loop in one pass, for laws without stages.
   std::size_t single_pass_pair_rows(std::uint32_t begin, std::uint32_t end, ghost_buffer& ghost) {
-    particle_store& p = particles_;
-    const auto [force, torque, position, radius, material] = hot_arrays();
-    const pair_parameters* const table = pair_table_.data();
-    const pair_list& list = search_.pairs();
-    const std::uint32_t* const row_start = list.row_start.data();
-    const std::uint32_t* const partner = list.partner.data();
-    history_type* const history = pair_history_.data();
-    touch* const touching = pair_touching_.data();
-    vec3* const ghost_force = ghost.force.data();
-    vec3* const ghost_torque = ghost.torque.data();
-    std::uint32_t ghost_low = ghost.low, ghost_high = ghost.high;
-    const double dt = settings_.time_step;
-    const std::size_t materials = materials_.size();
+    const pair_loop_arrays a = pair_arrays(ghost);
     const ContactLaw law = law_;
-    const bool bodies = has_bodies_;
-    const std::uint32_t* const body = p.body.data();
-    const contact_arrays view = p.contact_view();
+    std::uint32_t ghost_low = ghost.low, ghost_high = ghost.high;
     std::size_t contacts = 0;
     for (std::uint32_t i = begin; i < end; ++i) {
-      const vec3 xi = position[i];
-      const double ri = radius[i];
-      const std::size_t row_material = static_cast<std::size_t>(material[i]) * materials;
-      for (std::uint32_t k = row_start[i]; k < row_start[i + 1]; ++k) {
-        const std::uint32_t j = partner[k];
-        if (bodies && body[i] == body[j] && body[i] != no_body) continue;  // members of one clump
-        const vec3 d = xi - position[j];
-        const double distance_squared = d.squaredNorm();
-        const double rj = radius[j];
-        const pair_parameters& pp = table[row_material + material[j]];
-        const double reach = ri + rj + law.interaction_range(pp, ri, rj);
-        if (distance_squared >= reach * reach) {
-          // A pair out of reach forgets its history; the flag spares a store per candidate.
-          if (touching[k] == touch::yes) {
-            history[k] = history_type{};
-            touching[k] = touch::no;
-          }
-          continue;
-        }
-        touching[k] = touch::yes;
-        const double distance = std::sqrt(distance_squared);
-        const contact_kinematics kin = make_pair_kinematics(view, i, j, d, distance, dt);
-        const contact_response r = law(kin, pp, history[k]);
-        add(force[i], r.force_on_i);
-        add(torque[i], r.torque_on_i);
-        if (j >= begin && j < end) {
-          subtract(force[j], r.force_on_i);
-          add(torque[j], r.torque_on_j);
-        } else {
-          subtract(ghost_force[j], r.force_on_i);
-          add(ghost_torque[j], r.torque_on_j);
-          ghost_low = std::min(ghost_low, j);
-          ghost_high = std::max(ghost_high, j + 1);
-        }
+      const vec3 xi = a.spheres.position[i];
+      const double ri = a.spheres.radius[i];
+      const std::size_t row_material = static_cast<std::size_t>(a.spheres.material[i]) * a.materials;
+      for (std::uint32_t k = a.row_start[i]; k < a.row_start[i + 1]; ++k) {
+        const std::uint32_t j = a.partner[k];
+        vec3 d;
+        double distance_squared;
+        if (!in_reach(a, law, i, j, k, xi, ri, row_material, d, distance_squared)) continue;
+        const contact_kinematics kin = make_pair_kinematics(a.view, i, j, d, std::sqrt(distance_squared), a.dt);
+        const contact_response r = law(kin, a.table[row_material + a.spheres.material[j]], a.history[k]);
+        apply_pair(a, i, j, r, begin, end, ghost_low, ghost_high);
         contacts += kin.overlap > 0.0 ? 1 : 0;
       }
     }
@@ -1340,9 +1332,6 @@ class simulation {
   bool has_bodies_ = false;
   std::vector<history_type> pair_history_;     ///< aligned with search_.pairs()
   std::vector<history_type> carried_history_;  ///< scratch for the carry at rebuilds
-  // An enum, not uint8_t: a store through a character type may alias anything and would
-  // force every pointer of the pair loop to be reloaded.
-  enum class touch : std::uint8_t { no, yes };
   std::vector<touch> pair_touching_;    ///< aligned with the pairs: in reach last step
   std::vector<touch> carried_touching_;
   static constexpr double wall_radius = std::numeric_limits<double>::infinity();
