@@ -801,8 +801,7 @@ class simulation {
   /// A contact between the two stages of the staged pair loop: what its normal stage computed.
   struct staged_contact {
     std::uint32_t i, k;  ///< row sphere, pair-list entry
-    vec3 normal;
-    double overlap, effective_radius, effective_mass, normal_velocity;
+    pair_geometry geometry;
     normal_result normal_part;
   };
   /// Contacts per batch (records stay in L1 between the stages; 16 to 128 ran within 2 %).
@@ -901,16 +900,12 @@ class simulation {
           vec3 d;
           double distance_squared;
           if (!in_reach(a, law, i, j, k, xi, ri, row_material, d, distance_squared)) continue;
-          const contact_kinematics kin = make_pair_kinematics(a.view, i, j, d, std::sqrt(distance_squared), a.dt);
           staged_contact& c = batch[count++];
           c.i = i;
           c.k = k;
-          c.normal = kin.normal;
-          c.overlap = kin.overlap;
-          c.effective_radius = kin.effective_radius;
-          c.effective_mass = kin.effective_mass;
-          c.normal_velocity = kin.normal_velocity;
-          c.normal_part = law.normal_stage(kin, a.table[row_material + a.spheres.material[j]], a.history[k]);
+          c.geometry = make_pair_geometry(a.view, i, j, d, std::sqrt(distance_squared));
+          c.normal_part = law.normal_stage(complete_pair_kinematics(a.view, i, j, c.geometry, a.dt),
+                                           a.table[row_material + a.spheres.material[j]], a.history[k]);
         }
         if (k < row_end) break;  // the batch is full inside this row
       }
@@ -919,15 +914,9 @@ class simulation {
         const staged_contact& s = batch[c];
         const std::uint32_t si = s.i, j = a.partner[s.k];
         const pair_parameters& pp = a.table[static_cast<std::size_t>(a.spheres.material[si]) * a.materials + a.spheres.material[j]];
-        contact_kinematics kin;
-        kin.normal = s.normal;
-        kin.overlap = s.overlap;
-        kin.effective_radius = s.effective_radius;
-        kin.effective_mass = s.effective_mass;
-        kin.normal_velocity = s.normal_velocity;
-        complete_pair_kinematics(a.view, si, j, kin, a.dt);
+        const contact_kinematics kin = complete_pair_kinematics(a.view, si, j, s.geometry, a.dt);
         apply_pair(a, si, j, law.finish(kin, pp, s.normal_part, a.history[s.k]), begin, end, ghost_low, ghost_high);
-        contacts += s.overlap > 0.0 ? 1 : 0;
+        contacts += s.geometry.overlap > 0.0 ? 1 : 0;
       }
     }
     ghost.low = ghost_low;

@@ -91,7 +91,7 @@ class contact_model {
   /// operator() in two stages, for engines that evaluate the normal stage of many contacts
   /// before finishing each (their square-root chains then overlap instead of queueing). The
   /// engine passes the same kinematics to both; between them it keeps only the normal, overlap,
-  /// R*, m* and normal velocity, and completes the rest again (complete_pair_kinematics).
+  /// R*, m* and normal velocity (pair_geometry), and completes the rest again.
   TILTH_INLINE normal_result normal_stage(const contact_kinematics& k, const pair_parameters& p, history_type& h) const {
     return normal_(k, p, h.normal);
   }

@@ -33,12 +33,26 @@ TILTH_INLINE vec3 unit_spin(const vec3& omega) {
   return spin_squared > 0.0 ? vec3(omega * (1.0 / std::sqrt(spin_squared))) : vec3(vec3::Zero());
 }
 
-/// The rest of the sphere-sphere kinematics from the part a normal law reads (normal, overlap,
-/// R*, m*, normal velocity, already in k): levers, v_t,c = v_t + n x (c_i w_i + c_j w_j)
-/// (physics.md §0), spins and inertias. The engine's staged pair loop evaluates the normal
-/// stage of many contacts first and completes each one's kinematics afterwards with this.
-TILTH_INLINE void complete_pair_kinematics(const contact_arrays& p, std::size_t i, std::size_t j,
-                                           contact_kinematics& k, double dt) {
+/// The part of the sphere-sphere kinematics a normal law reads: what the engine's staged pair
+/// loop keeps between the normal stage of a contact and the rest of its law.
+struct pair_geometry {
+  vec3 normal;
+  double overlap;
+  double effective_radius;
+  double effective_mass;
+  double normal_velocity;
+};
+
+/// The sphere-sphere kinematics from its geometry: levers, v_t,c = v_t + n x (c_i w_i + c_j w_j)
+/// (physics.md §0), spins and inertias.
+TILTH_INLINE contact_kinematics complete_pair_kinematics(const contact_arrays& p, std::size_t i, std::size_t j,
+                                                         const pair_geometry& g, double dt) {
+  contact_kinematics k;
+  k.normal = g.normal;
+  k.overlap = g.overlap;
+  k.effective_radius = g.effective_radius;
+  k.effective_mass = g.effective_mass;
+  k.normal_velocity = g.normal_velocity;
   k.lever_i = p.radius[i] - 0.5 * k.overlap;
   k.lever_j = p.radius[j] - 0.5 * k.overlap;
   const vec3 relative = p.velocity[i] - p.velocity[j];
@@ -51,26 +65,32 @@ TILTH_INLINE void complete_pair_kinematics(const contact_arrays& p, std::size_t 
   k.moment_of_inertia_i = p.moment_of_inertia[i];
   k.moment_of_inertia_j = p.moment_of_inertia[j];
   k.time_step = dt;
+  return k;
 }
 
-/// Sphere-sphere kinematics of spheres i and j of the store, from the centre offset
-/// d = x_i - x_j and its length, already computed by the pair loop.
-/// One reciprocal, which does not wait for |d|, gives R* = r_i r_j/(r_i + r_j) and
+/// The geometry of spheres i and j of the store from the centre offset d = x_i - x_j and its
+/// length. One reciprocal, which does not wait for |d|, gives R* = r_i r_j/(r_i + r_j) and
 /// m* = 1/(1/m_i + 1/m_j): the divider is the scarcest unit of the contact kernel.
-TILTH_INLINE contact_kinematics make_pair_kinematics(const contact_arrays& p, std::size_t i, std::size_t j,
-                                                     const vec3& offset, double distance, double dt) {
-  contact_kinematics k;
+TILTH_INLINE pair_geometry make_pair_geometry(const contact_arrays& p, std::size_t i, std::size_t j, const vec3& offset,
+                                              double distance) {
+  pair_geometry g;
   const double radius_i = p.radius[i], radius_j = p.radius[j];
   const double radius_sum = radius_i + radius_j;
   const double inverse_mass_sum = p.inverse_mass[i] + p.inverse_mass[j];
   const double reciprocal = 1.0 / (radius_sum * inverse_mass_sum);
-  k.normal = offset * (1.0 / distance);
-  k.overlap = radius_sum - distance;
-  k.effective_radius = radius_i * radius_j * inverse_mass_sum * reciprocal;
-  k.effective_mass = radius_sum * reciprocal;
-  k.normal_velocity = (p.velocity[i] - p.velocity[j]).dot(k.normal);
-  complete_pair_kinematics(p, i, j, k, dt);
-  return k;
+  g.normal = offset * (1.0 / distance);
+  g.overlap = radius_sum - distance;
+  g.effective_radius = radius_i * radius_j * inverse_mass_sum * reciprocal;
+  g.effective_mass = radius_sum * reciprocal;
+  g.normal_velocity = (p.velocity[i] - p.velocity[j]).dot(g.normal);
+  return g;
+}
+
+/// Sphere-sphere kinematics of spheres i and j of the store, from the centre offset
+/// d = x_i - x_j and its length, already computed by the pair loop.
+TILTH_INLINE contact_kinematics make_pair_kinematics(const contact_arrays& p, std::size_t i, std::size_t j,
+                                                     const vec3& offset, double distance, double dt) {
+  return complete_pair_kinematics(p, i, j, make_pair_geometry(p, i, j, offset, distance), dt);
 }
 
 /// Sphere-wall kinematics: the wall is body j with R_j, m_j -> infinity (R* = R_i, m* = m_i).
