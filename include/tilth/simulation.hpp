@@ -17,6 +17,7 @@
 // a boundary); the ghost buffers are then added in part order - no atomics, and the same
 // result for the same thread count.
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <concepts>
 #include <cstdint>
@@ -474,7 +475,10 @@ class simulation {
                                   const std::uint32_t* const body, const std::size_t begin, const std::size_t end,
                                   const vec3 g, const double dt) {
     constexpr bool leapfrog = requires { Integrator::kick_drift_after_kick(s, std::size_t{}, g, dt); };
-    double speed_squared = 0.0;
+    // The largest squared speed, kept as bits: for non-negative doubles the bit patterns order
+    // as the values do and every NaN lies above +inf, so an integer max keeps a NaN without a
+    // compare-and-branch chain from one sphere to the next.
+    std::uint64_t largest_bits = 0;
     for (std::size_t i = begin; i < end; ++i) {
       if (Bodies && body[i] != no_body) continue;
       if constexpr (Kind == pass_kind::close_open && leapfrog) {
@@ -484,7 +488,7 @@ class simulation {
         if constexpr (Kind != pass_kind::close) Integrator::kick_drift(s, i, g, dt);
       }
       const vec3& v = s.velocity[i];
-      speed_squared = larger_of(speed_squared, v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+      largest_bits = std::max(largest_bits, std::bit_cast<std::uint64_t>(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]));
       if constexpr (Kind != pass_kind::close) {
         if constexpr (Spin) {
           const vec3& w = s.angular_velocity[i];
@@ -498,7 +502,7 @@ class simulation {
         }
       }
     }
-    return speed_squared;
+    return std::bit_cast<double>(largest_bits);
   }
 
   /// Adds one drift of the fastest free sphere to the displacement bound (a NaN stays).

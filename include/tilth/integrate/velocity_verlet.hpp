@@ -25,17 +25,27 @@ struct velocity_verlet {
   static constexpr int order = 2;
 
   TILTH_INLINE static void kick_drift(const motion_arrays& s, std::size_t i, const vec3& g, double dt) {
-    kick(s, i, g, dt);
-    for (int c = 0; c < 3; ++c) s.position[i][c] += dt * s.velocity[i][c];
+    const double half = 0.5 * dt;
+    const double inverse_mass = s.inverse_mass[i];
+    const double turn = half * s.inverse_moment_of_inertia[i];
+    for (int c = 0; c < 3; ++c) {
+      const double velocity = s.velocity[i][c] + half * (inverse_mass * s.force[i][c] + g[c]);
+      s.velocity[i][c] = velocity;
+      s.angular_velocity[i][c] += turn * s.torque[i][c];
+      s.position[i][c] += dt * velocity;
+    }
   }
 
   TILTH_INLINE static void kick_drift_after_kick(const motion_arrays& s, std::size_t i, const vec3& g, double dt) {
     const double inverse_mass = s.inverse_mass[i];
     const double turn = dt * s.inverse_moment_of_inertia[i];
     for (int c = 0; c < 3; ++c) {
-      s.velocity[i][c] += dt * (inverse_mass * s.force[i][c] + g[c]);
+      // The drift takes the new velocity from a register: the compiler cannot tell that the
+      // arrays do not alias, so it would load it again after the store.
+      const double velocity = s.velocity[i][c] + dt * (inverse_mass * s.force[i][c] + g[c]);
+      s.velocity[i][c] = velocity;
       s.angular_velocity[i][c] += turn * s.torque[i][c];
-      s.position[i][c] += dt * s.velocity[i][c];
+      s.position[i][c] += dt * velocity;
     }
   }
 
