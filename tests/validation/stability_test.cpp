@@ -1,11 +1,14 @@
 // Time step refusal and divergence diagnosis.
 #include <doctest/doctest.h>
 
+#include <limits>
 #include <string>
 
 #include "tilth/contact/hertz_mindlin.hpp"
 #include "tilth/integrate/time_step.hpp"
 #include "tilth/neighbour/brute_force.hpp"
+#include "tilth/neighbour/linked_cell.hpp"
+#include "tilth/neighbour/verlet_list.hpp"
 #include "tilth/simulation.hpp"
 
 namespace {
@@ -78,6 +81,38 @@ TEST_CASE("a sphere that leaves the domain stops the run with a diagnosis") {
   sim_type sim(materials, settings);
   sim.add_sphere({tilth::vec3(0.0095, 0, 0), 1e-3, m, tilth::vec3(10.0, 0, 0)});
   CHECK_THROWS_AS(sim.run(1000), tilth::stability_error);
+}
+
+TEST_CASE("a non-finite velocity anywhere stops the run with a diagnosis naming the sphere") {
+  // The passes over the spheres keep the largest squared speed; a NaN must not be lost in
+  // that maximum, whatever its sign, with slower spheres before it and faster ones after
+  // (this test fails with a maximum that drops a NaN).
+  for (const double bad : {std::numeric_limits<double>::quiet_NaN(), -std::numeric_limits<double>::quiet_NaN()}) {
+    tilth::material_table materials;
+    const auto m = materials.add(tilth::material::from_youngs_modulus("grain", 2500, 1e8, 0.3));
+    tilth::simulation_settings settings;
+    settings.time_step = 1e-6;
+    settings.gravity = tilth::vec3::Zero();
+    // A Verlet list with a skin: no rebuild (and no domain check) until the drift bound,
+    // built from that maximum, reaches half the skin.
+    using listed = tilth::simulation<tilth::hertz_mindlin, tilth::no_bonds, tilth::velocity_verlet,
+                                     tilth::verlet_list<tilth::linked_cell>>;
+    listed sim(materials, settings, {}, tilth::verlet_list<tilth::linked_cell>(2e-4));
+    for (int k = 0; k < 5; ++k) sim.add_sphere({tilth::vec3(0.01 * k, 0, 0), 1e-3, m, tilth::vec3(0.1 * k, 0, 0)});
+    sim.run(3);
+    sim.particles().velocity[2][1] = bad;
+    try {
+      sim.run(10);
+      FAIL("no stability_error");
+    } catch (const tilth::stability_error& e) {
+      // Either diagnosis names it: the runaway check ("non-finite") or, when the NaN first
+      // forces a neighbour rebuild, the domain check (a "nan" coordinate).
+      const std::string what = e.what();
+      CHECK((what.find("non-finite") != std::string::npos || what.find("nan") != std::string::npos));
+      CHECK(what.find("id " + std::to_string(sim.particles().id[2])) != std::string::npos);
+      CHECK(e.step() <= 4);
+    }
+  }
 }
 
 }  // TEST_SUITE
