@@ -2,21 +2,26 @@
 # Runs tilth and LIGGGHTS-PUBLIC 3.8 alternately on the engine benchmarks of
 # ../shared/reference/benchmark.md and prints a table of medians.
 #
-#   bench/compare_liggghts.sh [--repeats 3] [--threads "1 2"] [--sizes "20 40"] [--build build/release]
+#   bench/compare_liggghts.sh [--repeats 3] [--threads "1 2"] [--sizes "20 40"]
+#                             [--benchmarks "settle dense"] [--rest 0] [--build build/release]
 #
+# --rest S idles S seconds before each timed run: on a VM whose host caps sustained CPU use
+# (this project's does, after minutes of load) the runs then start from the same state.
 # Installs Debian's liggghts if it is missing (as root). Needs the bench programs built
 # (scripts/build.sh release). Decks: ../shared/bench/{settle,dense}.lig beside the checkout,
 # or set LIGGGHTS_DECKS. LIGGGHTS runs one process (its threads are not comparable).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-repeats=3; threads="1 2"; sizes="20 40"; build=build/release
+repeats=3; threads="1 2"; sizes="20 40"; benchmarks="settle dense"; rest=0; build=build/release
 while [ $# -gt 0 ]; do
   case "$1" in
     --repeats) repeats="$2"; shift 2;;
     --threads) threads="$2"; shift 2;;
     --sizes) sizes="$2"; shift 2;;
+    --benchmarks) benchmarks="$2"; shift 2;;
+    --rest) rest="$2"; shift 2;;
     --build) build="$2"; shift 2;;
-    -h|--help) sed -n '2,10p' "$0"; exit 0;;
+    -h|--help) sed -n '2,14p' "$0"; exit 0;;
     *) echo "unknown option $1" >&2; exit 2;;
   esac
 done
@@ -28,7 +33,8 @@ if ! command -v liggghts > /dev/null; then
     echo "liggghts is not installed: apt-get install liggghts" >&2; exit 1
   fi
 fi
-for b in settle dense; do
+for b in $benchmarks; do
+  case "$b" in settle|dense) ;; *) echo "unknown benchmark $b (settle, dense)" >&2; exit 2;; esac
   [ -x "$build/bench/tilth-bench-$b" ] || { echo "missing $build/bench/tilth-bench-$b: run scripts/build.sh release" >&2; exit 1; }
   [ -f "$decks/$b.lig" ] || { echo "missing $decks/$b.lig" >&2; exit 1; }
 done
@@ -37,12 +43,12 @@ steps_of() {  # benchmark.md sizes
 }
 median() { sort -g | awk '{v[NR]=$1} END {print (NR%2) ? v[(NR+1)/2] : (v[NR/2]+v[NR/2+1])/2}'; }
 work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
-peak_kb() { /usr/bin/time -f "%M" -o "$work/rss" "$@" > "$work/out" 2>&1; cat "$work/rss"; }
+peak_kb() { sleep "$rest"; /usr/bin/time -f "%M" -o "$work/rss" "$@" > "$work/out" 2>&1; cat "$work/rss"; }
 
 printf "| benchmark | n | N | steps | engine | threads | loop s | particle-steps/s | coordination | peak RSS B/particle |\n"
 printf "|---|---|---|---|---|---|---|---|---|---|\n"
 declare -A rate
-for b in settle dense; do
+for b in $benchmarks; do
   for n in $sizes; do
     steps=$(steps_of $b $n); N=$((n*n*n))
     : > "$work/lig"; for t in $threads; do : > "$work/til$t"; done
@@ -72,7 +78,7 @@ for b in settle dense; do
 done
 echo
 echo "Ratios (medians of $repeats, particle-steps per second):"
-for b in settle dense; do
+for b in $benchmarks; do
   for n in $sizes; do
     for t in $threads; do
       awk -v a="${rate[$b-$n-tilth-$t]}" -v l="${rate[$b-$n-LIGGGHTS-1]}" -v b="$b" -v n="$n" -v t="$t" \
@@ -83,8 +89,11 @@ for b in settle dense; do
   [ "$first" != "$last" ] && awk -v a="${rate[$b-$last-tilth-1]}" -v c="${rate[$b-$first-tilth-1]}" -v b="$b" -v f="$first" -v l="$last" \
     'BEGIN {printf "  %s: tilth 1 thread n=%s / n=%s = %.2f (linear cost: 1)\n", b, l, f, a/c}'
 done
-for n in $sizes; do
-  set -- $threads
-  [ $# -ge 2 ] && awk -v a="${rate[dense-$n-tilth-$2]}" -v c="${rate[dense-$n-tilth-$1]}" -v n="$n" -v t="$2" \
-    'BEGIN {printf "  dense n=%s: tilth %s threads / 1 thread = %.2f\n", n, t, a/c}'
-done
+if [[ " $benchmarks " == *" dense "* ]]; then
+  for n in $sizes; do
+    set -- $threads
+    [ $# -ge 2 ] && awk -v a="${rate[dense-$n-tilth-$2]}" -v c="${rate[dense-$n-tilth-$1]}" -v n="$n" -v t="$2" \
+      'BEGIN {printf "  dense n=%s: tilth %s threads / 1 thread = %.2f\n", n, t, a/c}'
+  done
+fi
+exit 0
