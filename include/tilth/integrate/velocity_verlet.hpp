@@ -25,28 +25,11 @@ struct velocity_verlet {
   static constexpr int order = 2;
 
   TILTH_INLINE static void kick_drift(const motion_arrays& s, std::size_t i, const vec3& g, double dt) {
-    const double half = 0.5 * dt;
-    const double inverse_mass = s.inverse_mass[i];
-    const double turn = half * s.inverse_moment_of_inertia[i];
-    for (int c = 0; c < 3; ++c) {
-      const double velocity = s.velocity[i][c] + half * (inverse_mass * s.force[i][c] + g[c]);
-      s.velocity[i][c] = velocity;
-      s.angular_velocity[i][c] += turn * s.torque[i][c];
-      s.position[i][c] += dt * velocity;
-    }
+    kick_then_drift(s, i, g, 0.5 * dt, dt);
   }
 
   TILTH_INLINE static void kick_drift_after_kick(const motion_arrays& s, std::size_t i, const vec3& g, double dt) {
-    const double inverse_mass = s.inverse_mass[i];
-    const double turn = dt * s.inverse_moment_of_inertia[i];
-    for (int c = 0; c < 3; ++c) {
-      // The drift takes the new velocity from a register: the compiler cannot tell that the
-      // arrays do not alias, so it would load it again after the store.
-      const double velocity = s.velocity[i][c] + dt * (inverse_mass * s.force[i][c] + g[c]);
-      s.velocity[i][c] = velocity;
-      s.angular_velocity[i][c] += turn * s.torque[i][c];
-      s.position[i][c] += dt * velocity;
-    }
+    kick_then_drift(s, i, g, dt, dt);
   }
 
   TILTH_INLINE static void kick(const motion_arrays& s, std::size_t i, const vec3& g, double dt) {
@@ -56,6 +39,22 @@ struct velocity_verlet {
     for (int c = 0; c < 3; ++c) {
       s.velocity[i][c] += half * (inverse_mass * s.force[i][c] + g[c]);
       s.angular_velocity[i][c] += turn * s.torque[i][c];
+    }
+  }
+
+ private:
+  /// A kick over `kick_time`, then a drift over dt.
+  TILTH_INLINE static void kick_then_drift(const motion_arrays& s, std::size_t i, const vec3& g, double kick_time,
+                                           double dt) {
+    const double inverse_mass = s.inverse_mass[i];
+    const double turn = kick_time * s.inverse_moment_of_inertia[i];
+    for (int c = 0; c < 3; ++c) {
+      // The drift takes the new velocity from a register: the compiler cannot tell that the
+      // arrays do not alias, so it would load it again after the store.
+      const double velocity = s.velocity[i][c] + kick_time * (inverse_mass * s.force[i][c] + g[c]);
+      s.velocity[i][c] = velocity;
+      s.angular_velocity[i][c] += turn * s.torque[i][c];
+      s.position[i][c] += dt * velocity;
     }
   }
 };
