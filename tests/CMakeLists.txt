@@ -13,6 +13,7 @@ add_executable(tilth-tests
   unit/doe_surface_test.cpp
   unit/factory_test.cpp
   unit/straw_calibration_test.cpp
+  unit/chunk_schedule_test.cpp
   validation/hertz_impact_test.cpp
   validation/rolling_friction_test.cpp
   validation/statics_test.cpp

@@ -11,11 +11,15 @@
 // Memory traffic, not arithmetic, bounds large runs, so between observations the closing
 // kick of a step, the opening kick-drift of the next and the clearing of the forces are one
 // pass over the spheres. Threads (OpenMP, `simulation_settings::threads`): the spheres are
-// cut into as many index ranges as threads, balanced by pair count; each part evaluates the
-// pairs of its rows and the wall contacts of its spheres, adds into the sphere forces inside
-// its own range, and into a ghost buffer for partners outside it (the few pairs that straddle
-// a boundary); the ghost buffers are then added in part order - no atomics, and the same
-// result for the same thread count.
+// cut into index ranges ("chunks", several per thread, balanced by pair count), run by
+// core/chunk_schedule.hpp: each thread its own block of chunks, then what the others left, so
+// a slower core or a denser region does not hold the others up. A chunk evaluates the pairs
+// of its rows and the wall contacts of its spheres and adds into the sphere forces inside its
+// own range; the force on a partner outside it (a pair straddling a boundary) goes to a slot
+// of its own, and the pass over the spheres that follows adds each chunk's incoming slots, in
+// a fixed order, before it integrates. The chunks depend on the thread count and the number
+// of spheres alone, never on which thread ran which: no atomics on the contacts, and the same
+// result for the same thread count. One thread: one chunk, no slots.
 #include <algorithm>
 #include <bit>
 #include <cmath>
@@ -30,13 +34,10 @@
 #include <variant>
 #include <vector>
 
-#ifdef _OPENMP
-#include <omp.h>
-#endif
-
 #include "tilth/bond/no_bonds.hpp"
 #include "tilth/clump/mass_properties.hpp"
 #include "tilth/clump/rigid_body.hpp"
+#include "tilth/core/chunk_schedule.hpp"
 #include "tilth/core/contact_kinematics.hpp"
 #include "tilth/core/errors.hpp"
 #include "tilth/core/inline.hpp"
@@ -402,10 +403,18 @@ class simulation {
   struct contact_tally {
     std::size_t pairs = 0, walls = 0;
   };
-  /// Forces a part puts on spheres outside its index range, and the span it touched.
-  struct ghost_buffer {
-    std::vector<vec3> force, torque;
-    std::uint32_t low = std::numeric_limits<std::uint32_t>::max(), high = 0;
+  // An enum, not uint8_t: a store through a character type may alias anything and would
+  // force every pointer of the pair loop to be reloaded.
+  enum class touch : std::uint8_t { no, yes };
+  /// What a pair puts on its partner when the partner lies outside the chunk of the pair's
+  /// row (force subtracted, torque added): kept until the partner's chunk adds it.
+  struct partner_share {
+    vec3 force, torque;
+  };
+  /// A list entry that straddles chunks: its share's slot, the partner, and the entry (its
+  /// touching flag says whether the pair loop wrote the slot this step).
+  struct share_target {
+    std::uint32_t slot, sphere, entry;
   };
 
   // ---- the passes over the spheres ----------------------------------------------------
@@ -429,19 +438,19 @@ class simulation {
     else return true;
   }
 
-  /// One pass over the spheres in parts; returns the largest squared speed of the free
+  /// One pass over the spheres in chunks; returns the largest squared speed of the free
   /// spheres after the pass (after the drift for the kinds that drift: the drift speed). The
   /// loop-invariant choices become template arguments, so each loop is straight code the
   /// compiler schedules freely.
   template <pass_kind Kind>
   double sphere_pass() {
     const bool bodies = has_bodies_, spin = spin_axis_live() && Kind != pass_kind::close;
-    if (bodies) return spin ? sphere_pass_parts<Kind, true, true>() : sphere_pass_parts<Kind, true, false>();
-    return spin ? sphere_pass_parts<Kind, false, true>() : sphere_pass_parts<Kind, false, false>();
+    if (bodies) return spin ? sphere_pass_chunks<Kind, true, true>() : sphere_pass_chunks<Kind, true, false>();
+    return spin ? sphere_pass_chunks<Kind, false, true>() : sphere_pass_chunks<Kind, false, false>();
   }
 
   template <pass_kind Kind, bool Bodies, bool Spin>
-  double sphere_pass_parts() {
+  double sphere_pass_chunks() {
     particle_store& p = particles_;
     const motion_arrays motion = p.motion();
     vec3* const force = p.force.data();
@@ -450,21 +459,30 @@ class simulation {
     const std::uint32_t* const body = p.body.data();
     const vec3 g = settings_.gravity;
     const double dt = settings_.time_step;
-    return largest_over_parts([=](std::size_t begin, std::size_t end) {
+    // The shares of the last force evaluation, into their chunks first (the chunks are then
+    // the pair loop's: accumulate_forces has split the rows for the current spheres).
+    const bool shares = shares_pending_;
+    shares_pending_ = false;
+    const share_target* const plan = share_plan_.data();
+    const std::uint32_t* const plan_start = share_plan_start_.data();
+    const partner_share* const values = share_values_.data();
+    const touch* const touching = pair_touching_.data();
+    return largest_over_chunks([=](std::size_t c, std::size_t begin, std::size_t end) {
+      if (shares) add_shares(force, torque, plan + plan_start[c], plan + plan_start[c + 1], values, touching);
       return sphere_range<Kind, Bodies, Spin>(motion, force, torque, spin_axis, body, begin, end, g, dt);
     });
   }
 
-  /// The largest of f(begin, end) over the parts' sphere ranges, run in parallel and combined
-  /// in part order (a NaN is kept).
+  /// The largest of f(c, begin, end) over the chunks c and their sphere ranges, run in
+  /// parallel and combined in chunk order (a NaN is kept).
   template <class F>
-  double largest_over_parts(F f) {
-    const std::size_t* bounds = part_bounds();
-    part_largest_.assign(static_cast<std::size_t>(settings_.threads), 0.0);
-    double* const part_largest = part_largest_.data();
-    for_each_part([=](int part) { part_largest[part] = f(bounds[part], bounds[part + 1]); });
+  double largest_over_chunks(F f) {
+    const std::size_t* bounds = chunk_bounds();
+    chunk_largest_.assign(chunk_count(), 0.0);
+    double* const chunk_largest = chunk_largest_.data();
+    for_each_chunk([=](std::size_t c) { chunk_largest[c] = f(c, bounds[c], bounds[c + 1]); });
     double m = 0.0;
-    for (const double v : part_largest_) m = larger_of(m, v);
+    for (const double v : chunk_largest_) m = larger_of(m, v);
     return m;
   }
 
@@ -519,7 +537,7 @@ class simulation {
     if (bound <= half_skin * half_skin) return bound;
     const vec3* const reference = search_.reference_positions();
     const vec3* const position = particles_.position.data();
-    const double exact = largest_over_parts([=](std::size_t begin, std::size_t end) {
+    const double exact = largest_over_chunks([=](std::size_t, std::size_t begin, std::size_t end) {
       double m = 0.0;
       for (std::size_t i = begin; i < end; ++i) m = larger_of(m, (position[i] - reference[i]).squaredNorm());
       return m;
@@ -720,52 +738,37 @@ class simulation {
     }
     if (!wall_candidates_current_ || walls_moved_half_skin()) update_wall_candidates();
 
-    const int parts = settings_.threads;
-    part_contacts_.assign(static_cast<std::size_t>(parts), contact_tally{});
-    part_wall_force_.assign(static_cast<std::size_t>(parts) * walls_.size(), vec3::Zero());
-    part_wall_torque_.assign(static_cast<std::size_t>(parts) * walls_.size(), vec3::Zero());
-    part_ghost_.resize(static_cast<std::size_t>(parts));
-    for (ghost_buffer& g : part_ghost_)
-      if (g.force.size() != p.size()) {  // kept zero between steps
-        g.force.assign(p.size(), vec3::Zero());
-        g.torque.assign(p.size(), vec3::Zero());
-      }
-    for_each_part([this](int part) {
-      const auto t = static_cast<std::size_t>(part);
-      ghost_buffer& ghost = part_ghost_[t];
-      contact_tally& tally = part_contacts_[t];
-      const std::uint32_t begin = row_split_[t], end = row_split_[t + 1];
-      tally.pairs = pair_rows(begin, end, ghost);
-      for (std::size_t w = 0; w < walls_.size(); ++w) {
-        // The wall candidates are sorted by sphere index: this part takes those in its range.
-        const std::vector<std::uint32_t>& c = wall_candidates_[w];
-        const auto first = static_cast<std::size_t>(std::lower_bound(c.begin(), c.end(), begin) - c.begin());
-        const auto last = static_cast<std::size_t>(std::lower_bound(c.begin(), c.end(), end) - c.begin());
-        part_wall_force_[t * walls_.size() + w] = wall_range(w, first, last, tally.walls, part_wall_torque_[t * walls_.size() + w]);
+    const std::size_t chunks = chunk_count(), walls = walls_.size();
+    chunk_contacts_.assign(chunks, contact_tally{});
+    chunk_wall_force_.assign(chunks * walls, vec3::Zero());
+    chunk_wall_torque_.assign(chunks * walls, vec3::Zero());
+    if (row_split_.size() != chunks + 1 || row_split_.back() != search_.pairs().rows()) split_rows();
+    shares_pending_ = !share_plan_.empty();
+    for_each_chunk([this, walls](std::size_t c) {
+      contact_tally& tally = chunk_contacts_[c];
+      const std::uint32_t begin = row_split_[c], end = row_split_[c + 1];
+      tally.pairs = pair_rows(begin, end);
+      for (std::size_t w = 0; w < walls; ++w) {
+        // The wall candidates are sorted by sphere index: this chunk takes those in its range.
+        const std::vector<std::uint32_t>& candidates = wall_candidates_[w];
+        const auto first = static_cast<std::size_t>(std::lower_bound(candidates.begin(), candidates.end(), begin) - candidates.begin());
+        const auto last = static_cast<std::size_t>(std::lower_bound(candidates.begin(), candidates.end(), end) - candidates.begin());
+        chunk_wall_force_[c * walls + w] = wall_range(w, first, last, tally.walls, chunk_wall_torque_[c * walls + w]);
       }
     });
-    for (ghost_buffer& g : part_ghost_) {  // in part order: deterministic
-      for (std::uint32_t j = g.low; j < g.high; ++j) {
-        p.force[j] += g.force[j];
-        p.torque[j] += g.torque[j];
-        g.force[j] = vec3::Zero();
-        g.torque[j] = vec3::Zero();
-      }
-      g.low = std::numeric_limits<std::uint32_t>::max();
-      g.high = 0;
-    }
     pair_contacts_ = 0;
     wall_contacts_ = 0;
-    for (const contact_tally& t : part_contacts_) {
+    for (const contact_tally& t : chunk_contacts_) {
       pair_contacts_ += t.pairs;
       wall_contacts_ += t.walls;
     }
-    for (std::size_t w = 0; w < walls_.size(); ++w) {
-      vec3 total = vec3::Zero();
-      for (int part = 0; part < parts; ++part) total += part_wall_force_[static_cast<std::size_t>(part) * walls_.size() + w];
+    for (std::size_t w = 0; w < walls; ++w) {
+      vec3 total = vec3::Zero(), torque = vec3::Zero();
+      for (std::size_t c = 0; c < chunks; ++c) {
+        total += chunk_wall_force_[c * walls + w];
+        torque += chunk_wall_torque_[c * walls + w];
+      }
       wall_force_[w] = total;
-      vec3 torque = vec3::Zero();
-      for (int part = 0; part < parts; ++part) torque += part_wall_torque_[static_cast<std::size_t>(part) * walls_.size() + w];
       wall_torque_[w] = torque;
     }
     if (!surfaces_.empty()) surface_forces(rebuilt);
@@ -796,10 +799,21 @@ class simulation {
   }
 
   /// The pair loop over rows [begin, end): forces on spheres in [begin, end) go straight to
-  /// the spheres, on partners outside to `ghost`. Returns the number of touching pairs.
-  std::size_t pair_rows(std::uint32_t begin, std::uint32_t end, ghost_buffer& ghost) {
-    if constexpr (staged_law) return staged_pair_rows(begin, end, ghost);
-    else return single_pass_pair_rows(begin, end, ghost);
+  /// the spheres, on partners outside to their share slots. Returns the number of touching pairs.
+  std::size_t pair_rows(std::uint32_t begin, std::uint32_t end) {
+    if constexpr (staged_law) return staged_pair_rows(begin, end);
+    else return single_pass_pair_rows(begin, end);
+  }
+
+  /// The shares [first, last) into the spheres they name, in plan order; a slot whose pair
+  /// was out of reach this step was not written and is skipped.
+  TILTH_INLINE static void add_shares(vec3* force, vec3* torque, const share_target* first, const share_target* last,
+                                      const partner_share* values, const touch* touching) {
+    for (; first != last; ++first)
+      if (touching[first->entry] == touch::yes) {
+        subtract(force[first->sphere], values[first->slot].force);
+        add(torque[first->sphere], values[first->slot].torque);
+      }
   }
 
   /// A contact between the two stages of the staged pair loop: what its normal stage computed.
@@ -811,9 +825,6 @@ class simulation {
   /// Contacts per batch (records stay in L1 between the stages; 16 to 128 ran within 2 %).
   static constexpr std::size_t staged_batch = 32;
 
-  // An enum, not uint8_t: a store through a character type may alias anything and would
-  // force every pointer of the pair loop to be reloaded.
-  enum class touch : std::uint8_t { no, yes };
   /// What the pair loops read and write, as plain pointers taken once per call (see add()).
   struct pair_loop_arrays {
     sphere_arrays spheres;
@@ -824,18 +835,17 @@ class simulation {
     const std::uint32_t* body;
     history_type* history;
     touch* touching;
-    vec3* ghost_force;
-    vec3* ghost_torque;
+    partner_share* shares;
+    const std::uint32_t* share_slot;
     std::size_t materials;
     double dt;
     bool bodies;
   };
-  pair_loop_arrays pair_arrays(ghost_buffer& ghost) {
+  pair_loop_arrays pair_arrays() {
     particle_store& p = particles_;
     const pair_list& list = search_.pairs();
     return {hot_arrays(), p.contact_view(), pair_table_.data(), list.row_start.data(), list.partner.data(),
-            p.body.data(), pair_history_.data(), pair_touching_.data(), ghost.force.data(), ghost.torque.data(),
-            materials_.size(), settings_.time_step, has_bodies_};
+            p.body.data(), pair_history_.data(), pair_touching_.data(), share_values_.data(), share_slot_.data(), materials_.size(), settings_.time_step, has_bodies_};
   }
 
   /// Candidate k of row i (centre xi, radius ri): whether it is a contact to evaluate, with the
@@ -860,20 +870,16 @@ class simulation {
     return true;
   }
 
-  /// The forces of one pair: on i and on j when j is in [begin, end), else into the ghost buffer.
-  TILTH_INLINE static void apply_pair(const pair_loop_arrays& a, std::uint32_t i, std::uint32_t j, const contact_response& r,
-                                      std::uint32_t begin, std::uint32_t end, std::uint32_t& ghost_low,
-                                      std::uint32_t& ghost_high) {
+  /// The forces of pair entry k: on i, and on j when j is in [begin, end), else into k's share slot.
+  TILTH_INLINE static void apply_pair(const pair_loop_arrays& a, std::uint32_t i, std::uint32_t j, std::uint32_t k,
+                                      const contact_response& r, std::uint32_t begin, std::uint32_t end) {
     add(a.spheres.force[i], r.force_on_i);
     add(a.spheres.torque[i], r.torque_on_i);
-    if (j >= begin && j < end) {
+    if (j >= begin && j < end) [[likely]] {
       subtract(a.spheres.force[j], r.force_on_i);
       add(a.spheres.torque[j], r.torque_on_j);
     } else {
-      subtract(a.ghost_force[j], r.force_on_i);
-      add(a.ghost_torque[j], r.torque_on_j);
-      ghost_low = std::min(ghost_low, j);
-      ghost_high = std::max(ghost_high, j + 1);
+      a.shares[a.share_slot[k]] = {r.force_on_i, r.torque_on_j};
     }
   }
 
@@ -884,10 +890,9 @@ class simulation {
   /// bit for bit those of single_pass_pair_rows. The latency of those chains, not the
   /// instruction count, bounded the one-pass loop (measured: removing two square roots of
   /// Hertz's chain, same instruction count, ran 18 % faster).
-  std::size_t staged_pair_rows(std::uint32_t begin, std::uint32_t end, ghost_buffer& ghost) {
-    const pair_loop_arrays a = pair_arrays(ghost);
+  std::size_t staged_pair_rows(std::uint32_t begin, std::uint32_t end) {
+    const pair_loop_arrays a = pair_arrays();
     const ContactLaw law = law_;
-    std::uint32_t ghost_low = ghost.low, ghost_high = ghost.high;
     std::size_t contacts = 0;
     staged_contact batch[staged_batch];
     std::uint32_t i = begin, k = begin < end ? a.row_start[begin] : 0;
@@ -919,20 +924,17 @@ class simulation {
         const std::uint32_t si = s.i, j = a.partner[s.k];
         const pair_parameters& pp = a.table[static_cast<std::size_t>(a.spheres.material[si]) * a.materials + a.spheres.material[j]];
         const contact_kinematics kin = complete_pair_kinematics(a.view, si, j, s.geometry, a.dt);
-        apply_pair(a, si, j, law.finish(kin, pp, s.normal_part, a.history[s.k]), begin, end, ghost_low, ghost_high);
+        apply_pair(a, si, j, s.k, law.finish(kin, pp, s.normal_part, a.history[s.k]), begin, end);
         contacts += s.geometry.overlap > 0.0 ? 1 : 0;
       }
     }
-    ghost.low = ghost_low;
-    ghost.high = ghost_high;
     return contacts;
   }
 
   /// The pair loop in one pass, for laws without stages.
-  std::size_t single_pass_pair_rows(std::uint32_t begin, std::uint32_t end, ghost_buffer& ghost) {
-    const pair_loop_arrays a = pair_arrays(ghost);
+  std::size_t single_pass_pair_rows(std::uint32_t begin, std::uint32_t end) {
+    const pair_loop_arrays a = pair_arrays();
     const ContactLaw law = law_;
-    std::uint32_t ghost_low = ghost.low, ghost_high = ghost.high;
     std::size_t contacts = 0;
     for (std::uint32_t i = begin; i < end; ++i) {
       const vec3 xi = a.spheres.position[i];
@@ -945,12 +947,10 @@ class simulation {
         if (!in_reach(a, law, i, j, k, xi, ri, row_material, d, distance_squared)) continue;
         const contact_kinematics kin = make_pair_kinematics(a.view, i, j, d, std::sqrt(distance_squared), a.dt);
         const contact_response r = law(kin, a.table[row_material + a.spheres.material[j]], a.history[k]);
-        apply_pair(a, i, j, r, begin, end, ghost_low, ghost_high);
+        apply_pair(a, i, j, k, r, begin, end);
         contacts += kin.overlap > 0.0 ? 1 : 0;
       }
     }
-    ghost.low = ghost_low;
-    ghost.high = ghost_high;
     return contacts;
   }
 
@@ -989,67 +989,94 @@ class simulation {
     return wall_force;
   }
 
-  /// Row boundaries of the parts, balanced by pair count.
+  /// Row boundaries of the chunks, balanced by pair count, and the share plan: a slot for each
+  /// list entry whose partner lies outside its row's chunk, and the slots each chunk takes in,
+  /// ordered by source chunk and entry (so the sums do not depend on which thread ran what).
   void split_rows() {
     const pair_list& list = search_.pairs();
-    const auto parts = static_cast<std::size_t>(settings_.threads);
-    row_split_.assign(parts + 1, 0);
-    row_split_[parts] = static_cast<std::uint32_t>(list.rows());
-    for (std::size_t t = 1; t < parts; ++t) {
-      const std::size_t target = list.size() * t / parts;
+    const std::size_t chunks = chunk_count();
+    row_split_.assign(chunks + 1, 0);
+    row_split_[chunks] = static_cast<std::uint32_t>(list.rows());
+    for (std::size_t c = 1; c < chunks; ++c) {
+      const std::size_t target = list.size() * c / chunks;
       const auto row = std::lower_bound(list.row_start.begin(), list.row_start.end() - 1, target);
-      row_split_[t] = std::max(row_split_[t - 1], static_cast<std::uint32_t>(row - list.row_start.begin()));
+      row_split_[c] = std::max(row_split_[c - 1], static_cast<std::uint32_t>(row - list.row_start.begin()));
     }
+    // Vectors shrink without freeing: no allocation once the run has found its size.
+    share_plan_.clear();
+    share_plan_start_.assign(chunks + 2, 0);
+    if (chunks == 1) return;
+    share_slot_.resize(list.size());
+    const auto chunk_of = [this](std::uint32_t sphere) {
+      return static_cast<std::size_t>(std::upper_bound(row_split_.begin(), row_split_.end(), sphere) - row_split_.begin()) - 1;
+    };
+    std::uint32_t slots = 0;
+    for (std::size_t c = 0; c < chunks; ++c) {  // count what each chunk takes in
+      const std::uint32_t begin = row_split_[c], end = row_split_[c + 1];
+      for (std::uint32_t k = list.row_start[begin]; k < list.row_start[end]; ++k)
+        if (const std::uint32_t j = list.partner[k]; j < begin || j >= end) {
+          share_slot_[k] = slots++;
+          ++share_plan_start_[chunk_of(j) + 2];
+        }
+    }
+    for (std::size_t t = 2; t < share_plan_start_.size(); ++t) share_plan_start_[t] += share_plan_start_[t - 1];
+    share_values_.resize(slots);
+    share_plan_.resize(slots);
+    for (std::size_t c = 0; c < chunks; ++c) {  // fill in source-chunk, entry order
+      const std::uint32_t begin = row_split_[c], end = row_split_[c + 1];
+      for (std::uint32_t k = list.row_start[begin]; k < list.row_start[end]; ++k)
+        if (const std::uint32_t j = list.partner[k]; j < begin || j >= end)
+          share_plan_[share_plan_start_[chunk_of(j) + 1]++] = {share_slot_[k], j, k};
+    }
+    share_plan_start_.pop_back();  // now [t] is where chunk t's shares start
   }
 
   // ---- threads ------------------------------------------------------------------------
-  // Work is cut into `threads` parts by index, whatever number of threads OpenMP grants,
-  // so the partition (and so the summation order) depends on the setting alone.
+  // Work is cut into chunks by index, their number set by the thread count and the number of
+  // spheres alone, and the threads OpenMP grants take the chunks as they come free. Results
+  // depend on the chunks, not on which thread ran which.
+
+  /// Chunks per thread: enough that a core running slower hands over its block's last
+  /// chunks, few enough that the straddling entries (shares) stay a small part of the pairs.
+  /// Measured, dense n = 40 on two threads: 4 ran as fast as one chunk a thread on an even
+  /// machine, 8 about 3 % slower; both faster than one a thread when a core was slowed.
+  static constexpr std::size_t chunks_per_thread = 4, min_chunk_spheres = 256;
+  [[nodiscard]] std::size_t chunk_count() const noexcept {
+    const auto threads = static_cast<std::size_t>(settings_.threads);
+    if (threads == 1) return 1;
+    return std::clamp(particles_.size() / min_chunk_spheres, threads, threads * chunks_per_thread);
+  }
 
   // Closures travel by value and capture scalars by value: a parallel region takes the
   // address of what it shares, and a shared closure would make every store in the
   // one-thread path look as if it might change the closure's doubles.
   template <class F>
-  TILTH_INLINE void for_each_part(F f) {
-#ifdef _OPENMP
-    if (settings_.threads > 1) {
-      parallel_parts(settings_.threads, f);
-      return;
-    }
-#endif
-    f(0);
+  TILTH_INLINE void for_each_chunk(F f) {
+    if (settings_.threads == 1) f(std::size_t{0});
+    else schedule_.run(settings_.threads, chunk_count(), f);
   }
 
-#ifdef _OPENMP
-  template <class F>
-  [[gnu::noinline]] static void parallel_parts(int parts, F f) {
-    _Pragma("omp parallel num_threads(parts)")
-    for (int part = omp_get_thread_num(); part < parts; part += omp_get_num_threads()) f(part);
-  }
-#endif
-
-  /// First sphere of part `part`: the pair-row split when it covers every sphere, so each
-  /// thread integrates the spheres whose forces it computed and their data stays in its cache.
-  [[nodiscard]] std::size_t part_begin(std::size_t part) const {
-    const std::size_t n = particles_.size();
-    const auto parts = static_cast<std::size_t>(settings_.threads);
-    if (part >= parts) return n;
-    if (row_split_.size() == parts + 1 && row_split_.back() == n) return row_split_[part];
-    return n * part / parts;
+  /// First sphere of chunk c: the pair-row split when it covers every sphere, so a chunk
+  /// integrates the spheres whose forces it computed.
+  [[nodiscard]] std::size_t chunk_begin(std::size_t c) const {
+    const std::size_t n = particles_.size(), chunks = chunk_count();
+    if (c >= chunks) return n;
+    if (row_split_.size() == chunks + 1 && row_split_.back() == n) return row_split_[c];
+    return n * c / chunks;
   }
 
-  const std::size_t* part_bounds() {
-    const auto parts = static_cast<std::size_t>(settings_.threads);
-    part_bounds_.resize(parts + 1);
-    for (std::size_t t = 0; t <= parts; ++t) part_bounds_[t] = part_begin(t);
-    return part_bounds_.data();
+  const std::size_t* chunk_bounds() {
+    const std::size_t chunks = chunk_count();
+    chunk_bounds_.resize(chunks + 1);
+    for (std::size_t c = 0; c <= chunks; ++c) chunk_bounds_[c] = chunk_begin(c);
+    return chunk_bounds_.data();
   }
 
   template <class F>
   void for_each_sphere(F f) {
-    const std::size_t* b = part_bounds();
-    for_each_part([f, b](int part) mutable {
-      for (std::size_t i = b[part]; i < b[part + 1]; ++i) f(i);
+    const std::size_t* b = chunk_bounds();
+    for_each_chunk([f, b](std::size_t c) mutable {
+      for (std::size_t i = b[c]; i < b[c + 1]; ++i) f(i);
     });
   }
 
@@ -1333,19 +1360,24 @@ class simulation {
   std::vector<vec3> wall_reference_point_;                   ///< wall points when the lists were made
   std::vector<vec3> wall_force_;
   std::vector<vec3> wall_torque_;
-  std::vector<vec3> part_wall_torque_;
   std::vector<std::function<vec3(double)>> plane_motion_;
   std::vector<std::optional<servo_control>> servos_;
   std::vector<surface> surfaces_;
   std::vector<mesh_contact> contacts_scratch_;
   bool wall_candidates_current_ = false;
 
-  std::vector<std::uint32_t> row_split_{0, 0};  ///< part p owns rows [row_split_[p], row_split_[p+1])
-  std::vector<ghost_buffer> part_ghost_;
-  std::vector<contact_tally> part_contacts_;
-  std::vector<vec3> part_wall_force_;           ///< [part][wall]
-  std::vector<double> part_largest_;   ///< per part, for largest_over_parts
-  std::vector<std::size_t> part_bounds_;
+  std::vector<std::uint32_t> row_split_{0, 0};  ///< chunk c owns rows [row_split_[c], row_split_[c+1])
+  std::vector<std::uint32_t> share_slot_;       ///< per list entry that straddles chunks: its slot
+  std::vector<partner_share> share_values_;     ///< per slot
+  std::vector<share_target> share_plan_;        ///< by taking chunk, then source chunk and entry
+  std::vector<std::uint32_t> share_plan_start_;  ///< chunk t takes share_plan_[start[t], start[t+1])
+  bool shares_pending_ = false;                  ///< the last force evaluation's shares not yet added
+  chunk_schedule schedule_;
+  std::vector<contact_tally> chunk_contacts_;
+  std::vector<vec3> chunk_wall_force_;          ///< [chunk][wall]
+  std::vector<vec3> chunk_wall_torque_;         ///< [chunk][wall]
+  std::vector<double> chunk_largest_;  ///< per chunk, for largest_over_chunks
+  std::vector<std::size_t> chunk_bounds_;
   pair_list sorted_pairs_;             ///< the pair list remapped by the last spatial sort
   unsigned builds_since_sort_ = 0;
   double drift_bound_ = 0.0;                  ///< m: no free sphere moved further since the list was built

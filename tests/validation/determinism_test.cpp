@@ -10,9 +10,9 @@
 
 namespace {
 
-tilth::particle_store settle(int threads, std::uint64_t steps, unsigned sort_interval = 0, bool dense = false) {
+tilth::particle_store settle(int threads, std::uint64_t steps, unsigned sort_interval = 0, bool dense = false, int n = 6) {
   tilth::lattice_benchmark_setup setup;
-  setup.n = 6;
+  setup.n = n;
   if (dense) setup.benchmark = tilth::lattice_benchmark_setup::kind::dense;
   setup.threads = threads;
   setup.spatial_sort_interval = sort_interval;
@@ -102,6 +102,32 @@ TEST_CASE("threads change only the summation order: positions agree to 1e-9 of a
   const double d = largest_position_difference(settle(1, 1000), settle(2, 1000));
   MESSAGE("largest position difference, 1 vs 2 threads: " << d << " m");
   CHECK(d < 1e-12);  // radius 1 mm
+#else
+  MESSAGE("built without OpenMP: one thread only");
+#endif
+}
+
+TEST_CASE("several chunks a thread, taken by whichever thread is free: repeatable, and only the summation order differs") {
+  // 1728 spheres in ~6 contacts each, sorted along the Morton curve: on 2, 3 and 5 threads the
+  // engine cuts them into 6 chunks whose straddling pairs go through share slots, and the
+  // threads take each other's chunks as they come free (5 threads on a 2-core machine are
+  // preempted, so who runs what varies from run to run). The result must not vary; and
+  // against one thread (one chunk, no shares) only the order of the sums may differ. Rounding,
+  // amplified by the jammed packing (contacts crossing the friction limit at slightly
+  // different steps), parts the states by ~2e-8 m in 1000 steps - as much as it did with one
+  // chunk a thread, before chunks - while a share lost leaves a ~3e-3 N contact force
+  // (Hertz at the 1e-5 m overlap) unbalanced on a 1e-5 kg sphere: with the shares left out the
+  // states parted by 9e-5 m. 1e-6 m (1e-3 of a radius) lies between the two.
+#ifdef _OPENMP
+  const tilth::particle_store one = settle(1, 1000, 10, true, 12);
+  for (const int threads : {2, 3, 5}) {
+    CAPTURE(threads);
+    const tilth::particle_store first = settle(threads, 1000, 10, true, 12);
+    CHECK(identical(first, settle(threads, 1000, 10, true, 12)));
+    const double d = largest_position_difference(one, first);
+    MESSAGE("largest position difference, 1 vs " << threads << " threads: " << d << " m");
+    CHECK(d < 1e-6);
+  }
 #else
   MESSAGE("built without OpenMP: one thread only");
 #endif
