@@ -3,8 +3,13 @@
 # ../shared/reference/benchmark.md and prints a table of medians.
 #
 #   bench/compare_liggghts.sh [--repeats 3] [--threads "1 2"] [--sizes "20 40"]
-#                             [--benchmarks "settle dense"] [--rest 0] [--build build/release]
+#                             [--benchmarks "settle dense"] [--rest 0] [--cpu 0]
+#                             [--build build/release]
 #
+# --cpu C runs the one-thread runs of both engines on CPU C (taskset), so that they meet the
+# same core: after minutes of load this project's VM has run one virtual CPU 1.5x slower than
+# the other, and unpinned a run lands on either. --cpu none leaves them to the scheduler.
+# Runs on more threads are never pinned.
 # --rest S idles S seconds before each timed run: on a VM whose host caps sustained CPU use
 # (this project's does, after minutes of load) the runs then start from the same state.
 # Installs Debian's liggghts if it is missing (as root). Needs the bench programs built
@@ -12,7 +17,7 @@
 # or set LIGGGHTS_DECKS. LIGGGHTS runs one process (its threads are not comparable).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-repeats=3; threads="1 2"; sizes="20 40"; benchmarks="settle dense"; rest=0; build=build/release
+repeats=3; threads="1 2"; sizes="20 40"; benchmarks="settle dense"; rest=0; cpu=0; build=build/release
 while [ $# -gt 0 ]; do
   case "$1" in
     --repeats) repeats="$2"; shift 2;;
@@ -20,8 +25,9 @@ while [ $# -gt 0 ]; do
     --sizes) sizes="$2"; shift 2;;
     --benchmarks) benchmarks="$2"; shift 2;;
     --rest) rest="$2"; shift 2;;
+    --cpu) cpu="$2"; shift 2;;
     --build) build="$2"; shift 2;;
-    -h|--help) sed -n '2,14p' "$0"; exit 0;;
+    -h|--help) sed -n '2,17p' "$0"; exit 0;;
     *) echo "unknown option $1" >&2; exit 2;;
   esac
 done
@@ -32,6 +38,12 @@ if ! command -v liggghts > /dev/null; then
   else
     echo "liggghts is not installed: apt-get install liggghts" >&2; exit 1
   fi
+fi
+pin=()
+if [ "$cpu" != none ]; then
+  command -v taskset > /dev/null || { echo "--cpu $cpu needs taskset (util-linux); use --cpu none" >&2; exit 1; }
+  taskset -c "$cpu" true 2> /dev/null || { echo "--cpu $cpu: no such CPU here (--cpu none to not pin)" >&2; exit 2; }
+  pin=(taskset -c "$cpu")
 fi
 for b in $benchmarks; do
   case "$b" in settle|dense) ;; *) echo "unknown benchmark $b (settle, dense)" >&2; exit 2;; esac
@@ -53,12 +65,13 @@ for b in $benchmarks; do
     steps=$(steps_of $b $n); N=$((n*n*n))
     : > "$work/lig"; for t in $threads; do : > "$work/til$t"; done
     for r in $(seq "$repeats"); do
-      kb=$(peak_kb liggghts -in "$decks/$b.lig" -var n "$n" -var steps "$steps" -log none)
+      kb=$(peak_kb "${pin[@]}" liggghts -in "$decks/$b.lig" -var n "$n" -var steps "$steps" -log none)
       loop=$(grep "Loop time" "$work/out" | awk '{print $4}')
       coord=$(awk -v s="$steps" '$1==s && NF>=5 {print $4}' "$work/out" | tail -1)
       echo "$loop $coord $kb" >> "$work/lig"
       for t in $threads; do
-        kb=$(peak_kb "$build/bench/tilth-bench-$b" --n "$n" --steps "$steps" --threads "$t")
+        one=(); [ "$t" = 1 ] && one=("${pin[@]}")
+        kb=$(peak_kb "${one[@]}" "$build/bench/tilth-bench-$b" --n "$n" --steps "$steps" --threads "$t")
         line=$(tail -1 "$work/out")
         loop=$(sed -E 's/.*loop_s=([^ ]+).*/\1/' <<< "$line")
         coord=$(sed -E 's/.*coordination=([^ ]+).*/\1/' <<< "$line")
