@@ -25,7 +25,7 @@ class chunk_schedule {
  public:
   /// Block of thread t: chunks [chunks * t / threads, chunks * (t + 1) / threads).
   template <class F>
-  void run(int threads, std::size_t chunks, F f) {
+  void run([[maybe_unused]] int threads, std::size_t chunks, F f) {
 #ifdef _OPENMP
     if (threads > 1 && chunks > 1) {
       claims_.resize(static_cast<std::size_t>(threads));
