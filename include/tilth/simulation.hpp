@@ -411,10 +411,11 @@ class simulation {
   struct partner_share {
     vec3 force, torque;
   };
-  /// A list entry that straddles chunks: its share's slot, the partner, and the entry (its
-  /// touching flag says whether the pair loop wrote the slot this step).
+  /// A list entry that straddles chunks: the partner, and the entry (its touching flag says
+  /// whether the pair loop wrote the entry's slot this step). Its slot has the same index in
+  /// share_values_ as it has in the plan.
   struct share_target {
-    std::uint32_t slot, sphere, entry;
+    std::uint32_t sphere, entry;
   };
 
   // ---- the passes over the spheres ----------------------------------------------------
@@ -468,7 +469,7 @@ class simulation {
     const partner_share* const values = share_values_.data();
     const touch* const touching = pair_touching_.data();
     return largest_over_chunks([=](std::size_t c, std::size_t begin, std::size_t end) {
-      if (shares) add_shares(force, torque, plan + plan_start[c], plan + plan_start[c + 1], values, touching);
+      if (shares) add_shares(force, torque, plan + plan_start[c], plan + plan_start[c + 1], values + plan_start[c], touching);
       return sphere_range<Kind, Bodies, Spin>(motion, force, torque, spin_axis, body, begin, end, g, dt);
     });
   }
@@ -805,14 +806,14 @@ class simulation {
     else return single_pass_pair_rows(begin, end);
   }
 
-  /// The shares [first, last) into the spheres they name, in plan order; a slot whose pair
-  /// was out of reach this step was not written and is skipped.
+  /// The shares [first, last), their values alongside, into the spheres they name, in plan
+  /// order; a slot whose pair was out of reach this step was not written and is skipped.
   TILTH_INLINE static void add_shares(vec3* force, vec3* torque, const share_target* first, const share_target* last,
-                                      const partner_share* values, const touch* touching) {
-    for (; first != last; ++first)
+                                      const partner_share* value, const touch* touching) {
+    for (; first != last; ++first, ++value)
       if (touching[first->entry] == touch::yes) {
-        subtract(force[first->sphere], values[first->slot].force);
-        add(torque[first->sphere], values[first->slot].torque);
+        subtract(force[first->sphere], value->force);
+        add(torque[first->sphere], value->torque);
       }
   }
 
@@ -989,9 +990,10 @@ class simulation {
     return wall_force;
   }
 
-  /// Row boundaries of the chunks, balanced by pair count, and the share plan: a slot for each
-  /// list entry whose partner lies outside its row's chunk, and the slots each chunk takes in,
-  /// ordered by source chunk and entry (so the sums do not depend on which thread ran what).
+  /// Row boundaries of the chunks, balanced by pair count, and the share plan: for each chunk
+  /// the list entries whose partner lies in it but whose row does not, ordered by source chunk
+  /// and entry (so the sums do not depend on which thread ran what); each such entry's slot is
+  /// its place in the plan.
   void split_rows() {
     const pair_list& list = search_.pairs();
     const std::size_t chunks = chunk_count();
@@ -1010,24 +1012,23 @@ class simulation {
     const auto chunk_of = [this](std::uint32_t sphere) {
       return static_cast<std::size_t>(std::upper_bound(row_split_.begin(), row_split_.end(), sphere) - row_split_.begin()) - 1;
     };
-    std::uint32_t slots = 0;
-    for (std::size_t c = 0; c < chunks; ++c) {  // count what each chunk takes in
-      const std::uint32_t begin = row_split_[c], end = row_split_[c + 1];
-      for (std::uint32_t k = list.row_start[begin]; k < list.row_start[end]; ++k)
-        if (const std::uint32_t j = list.partner[k]; j < begin || j >= end) {
-          share_slot_[k] = slots++;
-          ++share_plan_start_[chunk_of(j) + 2];
-        }
-    }
+    const auto for_each_straddling = [&](auto f) {  // in source-chunk, entry order
+      for (std::size_t c = 0; c < chunks; ++c) {
+        const std::uint32_t begin = row_split_[c], end = row_split_[c + 1];
+        for (std::uint32_t k = list.row_start[begin]; k < list.row_start[end]; ++k)
+          if (const std::uint32_t j = list.partner[k]; j < begin || j >= end) f(k, j);
+      }
+    };
+    // A counting sort by taking chunk: count, sum, place.
+    for_each_straddling([&](std::uint32_t, std::uint32_t j) { ++share_plan_start_[chunk_of(j) + 2]; });
     for (std::size_t t = 2; t < share_plan_start_.size(); ++t) share_plan_start_[t] += share_plan_start_[t - 1];
-    share_values_.resize(slots);
-    share_plan_.resize(slots);
-    for (std::size_t c = 0; c < chunks; ++c) {  // fill in source-chunk, entry order
-      const std::uint32_t begin = row_split_[c], end = row_split_[c + 1];
-      for (std::uint32_t k = list.row_start[begin]; k < list.row_start[end]; ++k)
-        if (const std::uint32_t j = list.partner[k]; j < begin || j >= end)
-          share_plan_[share_plan_start_[chunk_of(j) + 1]++] = {share_slot_[k], j, k};
-    }
+    share_values_.resize(share_plan_start_.back());
+    share_plan_.resize(share_plan_start_.back());
+    for_each_straddling([&](std::uint32_t k, std::uint32_t j) {
+      const std::uint32_t slot = share_plan_start_[chunk_of(j) + 1]++;
+      share_slot_[k] = slot;
+      share_plan_[slot] = {j, k};
+    });
     share_plan_start_.pop_back();  // now [t] is where chunk t's shares start
   }
 
@@ -1367,8 +1368,8 @@ class simulation {
   bool wall_candidates_current_ = false;
 
   std::vector<std::uint32_t> row_split_{0, 0};  ///< chunk c owns rows [row_split_[c], row_split_[c+1])
-  std::vector<std::uint32_t> share_slot_;       ///< per list entry that straddles chunks: its slot
-  std::vector<partner_share> share_values_;     ///< per slot
+  std::vector<std::uint32_t> share_slot_;       ///< per list entry that straddles chunks: its place in the plan
+  std::vector<partner_share> share_values_;     ///< aligned with share_plan_
   std::vector<share_target> share_plan_;        ///< by taking chunk, then source chunk and entry
   std::vector<std::uint32_t> share_plan_start_;  ///< chunk t takes share_plan_[start[t], start[t+1])
   bool shares_pending_ = false;                  ///< the last force evaluation's shares not yet added
