@@ -50,6 +50,9 @@ if(PROJECT_IS_TOP_LEVEL)
   target_compile_options(tilth_project_flags INTERFACE -Wall -Wextra -Wpedantic)
   # sqrt never sets errno here: without this every sqrt carries a compare and a cold libm call.
   target_compile_options(tilth_project_flags INTERFACE -fno-math-errno)
+  # Lets GCC if-convert (and so vectorise) the selects of the contact laws' lane forms; clang
+  # assumes it by default. Nothing in tilth reads or traps floating-point exception flags.
+  target_compile_options(tilth_project_flags INTERFACE -fno-trapping-math)
   set(TILTH_SANITIZE "" CACHE STRING "Sanitizers for tests and programs, e.g. address,undefined")
   if(TILTH_SANITIZE)
     target_compile_options(tilth_project_flags INTERFACE -fsanitize=${TILTH_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)

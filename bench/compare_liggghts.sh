@@ -60,33 +60,43 @@ peak_kb() { sleep "$rest"; /usr/bin/time -f "%M" -o "$work/rss" "$@" > "$work/ou
 printf "| benchmark | n | N | steps | engine | threads | loop s | particle-steps/s | coordination | peak RSS B/particle |\n"
 printf "|---|---|---|---|---|---|---|---|---|---|\n"
 declare -A rate
-for b in $benchmarks; do
-  for n in $sizes; do
-    steps=$(steps_of $b $n); N=$((n*n*n))
-    : > "$work/lig"; for t in $threads; do : > "$work/til$t"; done
-    for r in $(seq "$repeats"); do
+# Each repetition runs every configuration once (both engines, both benchmarks, both sizes),
+# so a slow phase of the host falls on all of them alike, not on one size's block of runs:
+# the n = 40 / n = 20 ratios swung between 0.83 and 1.30 from run to run with the blocks.
+for b in $benchmarks; do for n in $sizes; do
+  : > "$work/lig-$b-$n"; for t in $threads; do : > "$work/til$t-$b-$n"; done
+done; done
+for r in $(seq "$repeats"); do
+  for b in $benchmarks; do
+    for n in $sizes; do
+      steps=$(steps_of $b $n)
       kb=$(peak_kb "${pin[@]}" liggghts -in "$decks/$b.lig" -var n "$n" -var steps "$steps" -log none)
       loop=$(grep "Loop time" "$work/out" | awk '{print $4}')
       coord=$(awk -v s="$steps" '$1==s && NF>=5 {print $4}' "$work/out" | tail -1)
-      echo "$loop $coord $kb" >> "$work/lig"
+      echo "$loop $coord $kb" >> "$work/lig-$b-$n"
       for t in $threads; do
         one=(); [ "$t" = 1 ] && one=("${pin[@]}")
         kb=$(peak_kb "${one[@]}" "$build/bench/tilth-bench-$b" --n "$n" --steps "$steps" --threads "$t")
         line=$(tail -1 "$work/out")
         loop=$(sed -E 's/.*loop_s=([^ ]+).*/\1/' <<< "$line")
         coord=$(sed -E 's/.*coordination=([^ ]+).*/\1/' <<< "$line")
-        echo "$loop $coord $kb" >> "$work/til$t"
+        echo "$loop $coord $kb" >> "$work/til$t-$b-$n"
       done
     done
-    emit() {  # file engine threads
-      local loop coord kb
-      loop=$(awk '{print $1}' "$1" | median); coord=$(awk '{print $2}' "$1" | median); kb=$(awk '{print $3}' "$1" | median)
-      local ps; ps=$(awk -v N="$N" -v s="$steps" -v l="$loop" 'BEGIN {printf "%.4g", N*s/l}')
-      rate["$b-$n-$2-$3"]=$ps
-      printf "| %s | %s | %s | %s | %s | %s | %s | %s | %s | %.0f |\n" "$b" "$n" "$N" "$steps" "$2" "$3" "$loop" "$ps" "$coord" "$(awk -v k="$kb" -v N="$N" 'BEGIN {print k*1024/N}')"
-    }
-    emit "$work/lig" LIGGGHTS 1
-    for t in $threads; do emit "$work/til$t" tilth "$t"; done
+  done
+done
+emit() {  # file engine threads (b, n, N, steps from the caller)
+  local loop coord kb
+  loop=$(awk '{print $1}' "$1" | median); coord=$(awk '{print $2}' "$1" | median); kb=$(awk '{print $3}' "$1" | median)
+  local ps; ps=$(awk -v N="$N" -v s="$steps" -v l="$loop" 'BEGIN {printf "%.4g", N*s/l}')
+  rate["$b-$n-$2-$3"]=$ps
+  printf "| %s | %s | %s | %s | %s | %s | %s | %s | %s | %.0f |\n" "$b" "$n" "$N" "$steps" "$2" "$3" "$loop" "$ps" "$coord" "$(awk -v k="$kb" -v N="$N" 'BEGIN {print k*1024/N}')"
+}
+for b in $benchmarks; do
+  for n in $sizes; do
+    steps=$(steps_of $b $n); N=$((n*n*n))
+    emit "$work/lig-$b-$n" LIGGGHTS 1
+    for t in $threads; do emit "$work/til$t-$b-$n" tilth "$t"; done
   done
 done
 echo

@@ -103,8 +103,10 @@ class simulation {
   using contact_law_type = ContactLaw;
   using history_type = typename ContactLaw::history_type;
   static constexpr bool spin_axis_needed = requires { requires ContactLaw::needs_spin_axis; };
-  /// Laws that come in two stages (contact_model does) get the staged pair loop;
-  /// others (only operator()) the one-pass loop.
+  /// Laws with a lane form (contact_model of parts that all have one) get the vectorised pair
+  /// loop; other laws in two stages (contact_model does) the staged pair loop; others (only
+  /// operator()) the one-pass loop.
+  static constexpr bool lane_law = requires { requires ContactLaw::has_lanes; };
   static constexpr bool staged_law =
       requires(const ContactLaw& law, const contact_kinematics& k, const pair_parameters& pp, history_type& h,
                const normal_result& n) {
@@ -802,7 +804,8 @@ class simulation {
   /// The pair loop over rows [begin, end): forces on spheres in [begin, end) go straight to
   /// the spheres, on partners outside to their share slots. Returns the number of touching pairs.
   std::size_t pair_rows(std::uint32_t begin, std::uint32_t end) {
-    if constexpr (staged_law) return staged_pair_rows(begin, end);
+    if constexpr (lane_law) return lane_pair_rows(begin, end);
+    else if constexpr (staged_law) return staged_pair_rows(begin, end);
     else return single_pass_pair_rows(begin, end);
   }
 
@@ -882,6 +885,144 @@ class simulation {
     } else {
       a.shares[a.share_slot[k]] = {r.force_on_i, r.torque_on_j};
     }
+  }
+
+  /// Contacts per batch of the vectorised pair loop (its arrays stay in L1).
+  static constexpr std::size_t lane_batch_size = 32;
+  /// A batch of touching pairs as structure of arrays: what the gather stage read of each pair,
+  /// what the law returned, and the pair's row sphere, list entry and pair-table index.
+  struct lane_batch {
+    using lane_history = typename ContactLaw::lane_history_type;
+    static constexpr std::size_t history_vectors = std::tuple_size_v<lane_history>;
+    struct components {
+      alignas(64) double x[lane_batch_size];
+      alignas(64) double y[lane_batch_size];
+      alignas(64) double z[lane_batch_size];
+      TILTH_INLINE lane_vec3 get(std::size_t c) const { return {x[c], y[c], z[c]}; }
+      TILTH_INLINE void set(std::size_t c, const lane_vec3& v) {
+        x[c] = v.x;
+        y[c] = v.y;
+        z[c] = v.z;
+      }
+      TILTH_INLINE void set(std::size_t c, const vec3& v) {
+        x[c] = v[0];
+        y[c] = v[1];
+        z[c] = v[2];
+      }
+    };
+    components offset, relative_velocity, angular_velocity_i, angular_velocity_j, spin_axis_i, spin_axis_j;
+    alignas(64) double distance[lane_batch_size];
+    alignas(64) double radius_i[lane_batch_size];
+    alignas(64) double radius_j[lane_batch_size];
+    alignas(64) double inverse_mass_i[lane_batch_size];
+    alignas(64) double inverse_mass_j[lane_batch_size];
+    alignas(64) double moment_of_inertia_i[lane_batch_size];
+    alignas(64) double moment_of_inertia_j[lane_batch_size];
+    std::array<components, history_vectors> history;  ///< the law's history vectors
+    components force, torque_i, torque_j;
+    alignas(64) double overlap[lane_batch_size];
+    std::uint32_t pair_index[lane_batch_size];
+    std::uint32_t row[lane_batch_size];
+    std::uint32_t entry[lane_batch_size];
+  };
+
+  /// The law on contacts [0, count) of a batch, one contact per SIMD lane: no call, no branch
+  /// that differs between contacts (the parts select), so the compiler vectorises the loop.
+  TILTH_INLINE static void lane_evaluate(const ContactLaw& law, lane_batch& batch_ref, std::size_t count,
+                                         const pair_parameters* table, double dt) {
+    lane_batch* __restrict batch = &batch_ref;
+    auto settings = law.settings_for_lanes();
+    opaque_to_optimiser(settings);  // else GCC folds the settings back into selects (see lane_vec3.hpp)
+    for (std::size_t c = 0; c < count; ++c) {
+      pair_inputs in;
+      in.offset = batch->offset.get(c);
+      in.distance = batch->distance[c];
+      in.radius_i = batch->radius_i[c];
+      in.radius_j = batch->radius_j[c];
+      in.inverse_mass_i = batch->inverse_mass_i[c];
+      in.inverse_mass_j = batch->inverse_mass_j[c];
+      in.relative_velocity = batch->relative_velocity.get(c);
+      in.angular_velocity_i = batch->angular_velocity_i.get(c);
+      in.angular_velocity_j = batch->angular_velocity_j.get(c);
+      in.spin_axis_i = batch->spin_axis_i.get(c);
+      in.spin_axis_j = batch->spin_axis_j.get(c);
+      in.moment_of_inertia_i = batch->moment_of_inertia_i[c];
+      in.moment_of_inertia_j = batch->moment_of_inertia_j[c];
+      lane_kinematics k = pair_kinematics_of(in, dt);  // not const: GCC would then keep it in memory (no SRA)
+      // Through a local: a reference into the batch hides the access pattern from the vectoriser.
+      typename lane_batch::lane_history history;
+      for (std::size_t h = 0; h < lane_batch::history_vectors; ++h) history[h] = batch->history[h].get(c);
+      const lane_response r = law.evaluate(k, table[batch->pair_index[c]], history, settings);
+      for (std::size_t h = 0; h < lane_batch::history_vectors; ++h) batch->history[h].set(c, history[h]);
+      batch->force.set(c, r.force_on_i);
+      batch->torque_i.set(c, r.torque_on_i);
+      batch->torque_j.set(c, r.torque_on_j);
+      batch->overlap[c] = k.overlap;
+    }
+  }
+
+  /// The pair loop in three stages over batches of touching pairs: gather each pair's values
+  /// into the batch's arrays, evaluate the law across the batch in SIMD lanes (lane_evaluate),
+  /// then add the forces in list order, as the one-pass loop would.
+  std::size_t lane_pair_rows(std::uint32_t begin, std::uint32_t end) {
+    const pair_loop_arrays a = pair_arrays();
+    const ContactLaw law = law_;
+    const contact_arrays& v = a.view;
+    const bool spin_axes = spin_axis_live();
+    std::size_t contacts = 0;
+    lane_batch batch;
+    std::uint32_t i = begin, k = begin < end ? a.row_start[begin] : 0;
+    while (i < end) {
+      std::size_t count = 0;
+      for (; i < end; ++i, k = a.row_start[i]) {
+        const vec3 xi = a.spheres.position[i];
+        const double ri = a.spheres.radius[i];
+        const std::size_t row_material = static_cast<std::size_t>(a.spheres.material[i]) * a.materials;
+        const std::uint32_t row_end = a.row_start[i + 1];
+        for (; k < row_end && count < lane_batch_size; ++k) {
+          const std::uint32_t j = a.partner[k];
+          vec3 d;
+          double distance_squared;
+          if (!in_reach(a, law, i, j, k, xi, ri, row_material, d, distance_squared)) continue;
+          const std::size_t c = count++;
+          batch.row[c] = i;
+          batch.entry[c] = k;
+          batch.pair_index[c] = static_cast<std::uint32_t>(row_material + a.spheres.material[j]);
+          batch.offset.set(c, d);
+          batch.distance[c] = std::sqrt(distance_squared);
+          batch.radius_i[c] = ri;
+          batch.radius_j[c] = v.radius[j];
+          batch.inverse_mass_i[c] = v.inverse_mass[i];
+          batch.inverse_mass_j[c] = v.inverse_mass[j];
+          batch.relative_velocity.set(c, vec3(v.velocity[i] - v.velocity[j]));
+          batch.angular_velocity_i.set(c, v.angular_velocity[i]);
+          batch.angular_velocity_j.set(c, v.angular_velocity[j]);
+          if (spin_axes) {
+            batch.spin_axis_i.set(c, v.spin_axis[i]);
+            batch.spin_axis_j.set(c, v.spin_axis[j]);
+          } else {
+            batch.spin_axis_i.set(c, lane_vec3{});
+            batch.spin_axis_j.set(c, lane_vec3{});
+          }
+          batch.moment_of_inertia_i[c] = v.moment_of_inertia[i];
+          batch.moment_of_inertia_j[c] = v.moment_of_inertia[j];
+          const typename lane_batch::lane_history history = ContactLaw::to_lanes(a.history[k]);
+          for (std::size_t h = 0; h < lane_batch::history_vectors; ++h) batch.history[h].set(c, history[h]);
+        }
+        if (k < row_end) break;  // the batch is full inside this row
+      }
+      lane_evaluate(law, batch, count, a.table, a.dt);
+      for (std::size_t c = 0; c < count; ++c) {
+        const std::uint32_t si = batch.row[c], entry = batch.entry[c];
+        typename lane_batch::lane_history history;
+        for (std::size_t h = 0; h < lane_batch::history_vectors; ++h) history[h] = batch.history[h].get(c);
+        ContactLaw::from_lanes(history, a.history[entry]);
+        const contact_response r{to_vec3(batch.force.get(c)), to_vec3(batch.torque_i.get(c)), to_vec3(batch.torque_j.get(c)), 0.0};
+        apply_pair(a, si, a.partner[entry], entry, r, begin, end);
+        contacts += batch.overlap[c] > 0.0 ? 1 : 0;
+      }
+    }
+    return contacts;
   }
 
   /// The pair loop in two stages over batches of touching pairs: first the geometry and the

@@ -45,6 +45,18 @@ struct one_pass_hertz_mindlin {
   }
 };
 
+/// hertz_mindlin in two stages (normal_stage, finish) without its lane form, as a law with
+/// stages but no lanes (JKR) runs: the engine then runs its staged pair loop.
+struct staged_hertz_mindlin : one_pass_hertz_mindlin {
+  tilth::normal_result normal_stage(const tilth::contact_kinematics& k, const tilth::pair_parameters& p, history_type& h) const {
+    return law.normal_stage(k, p, h);
+  }
+  tilth::contact_response finish(const tilth::contact_kinematics& k, const tilth::pair_parameters& p,
+                                 const tilth::normal_result& n, history_type& h) const {
+    return law.finish(k, p, n, h);
+  }
+};
+
 /// A fast gas of 27 spheres in a closed box after `steps`, with the given neighbour search.
 template <class Search, class Law = tilth::hertz_mindlin>
 tilth::particle_store gas(Search search, std::uint64_t steps, std::uint64_t& rebuilds_or_zero) {
@@ -169,22 +181,31 @@ TEST_CASE("threads outside the valid range are refused") {
   CHECK_THROWS_AS(tilth::make_lattice_benchmark(setup), tilth::parameter_error);
 }
 
-TEST_CASE("the staged pair loop and the one-pass loop compute the same contacts") {
-  // contact_model laws run in two stages over batches of contacts (normal stages first), other
-  // laws in one pass; the arithmetic is the same, in the same order. A fast gas: collisions,
-  // sliding, walls and 20 list builds in 4000 steps. Bit-identical in a generic build; fused
-  // multiply-add may contract the two code shapes differently, so rounding is allowed.
-  std::uint64_t builds_staged = 0, builds_one_pass = 0;
-  const auto staged = gas(tilth::verlet_list<tilth::linked_cell>(2e-4), 4000, builds_staged);
+TEST_CASE("the lane, staged and one-pass pair loops compute the same contacts") {
+  // hertz_mindlin runs in SIMD lanes over batches of contacts (its parts have lane forms), laws
+  // with stages only in two stages, other laws in one pass; the physics is the same code (the
+  // parts' operator() calls their lane form). A fast gas: collisions, sliding, walls and 20 list
+  // builds in 4000 steps. The staged and one-pass loops are bit-identical in a generic build;
+  // fused multiply-adds may contract the code shapes differently (the vectorised loop too), so
+  // rounding is allowed (measured: 9e-19 m with g++ 12, x86-64-v3; radius 1 mm).
+  std::uint64_t builds_lanes = 0, builds_staged = 0, builds_one_pass = 0;
+  const auto lanes = gas(tilth::verlet_list<tilth::linked_cell>(2e-4), 4000, builds_lanes);
+  const auto staged = gas<tilth::verlet_list<tilth::linked_cell>, staged_hertz_mindlin>(
+      tilth::verlet_list<tilth::linked_cell>(2e-4), 4000, builds_staged);
   const auto one_pass = gas<tilth::verlet_list<tilth::linked_cell>, one_pass_hertz_mindlin>(
       tilth::verlet_list<tilth::linked_cell>(2e-4), 4000, builds_one_pass);
-  static_assert(tilth::simulation<tilth::hertz_mindlin>::staged_law);
-  static_assert(!tilth::simulation<one_pass_hertz_mindlin>::staged_law);
+  static_assert(tilth::simulation<tilth::hertz_mindlin>::lane_law);
+  static_assert(!tilth::simulation<staged_hertz_mindlin>::lane_law && tilth::simulation<staged_hertz_mindlin>::staged_law);
+  static_assert(!tilth::simulation<one_pass_hertz_mindlin>::lane_law && !tilth::simulation<one_pass_hertz_mindlin>::staged_law);
   CHECK(builds_staged == builds_one_pass);
+  CHECK(builds_lanes == builds_one_pass);
   CHECK(builds_staged > 5);
-  const double d = largest_position_difference(staged, one_pass);
-  MESSAGE("largest position difference, staged vs one pass: " << d << " m after " << builds_staged << " list builds");
-  CHECK(d < 1e-13);  // radius 1 mm
+  const double staged_difference = largest_position_difference(staged, one_pass);
+  const double lane_difference = largest_position_difference(lanes, one_pass);
+  MESSAGE("largest position difference after " << builds_staged << " list builds: staged vs one pass " << staged_difference
+                                               << " m, lanes vs one pass " << lane_difference << " m");
+  CHECK(staged_difference < 1e-13);
+  CHECK(lane_difference < 1e-13);
 }
 
 TEST_CASE("an observed run (half kicks) and an unobserved one (leapfrog full kicks) agree to rounding") {

@@ -13,6 +13,7 @@
 // and, optionally, the same in two stages (normal_stage, then finish), which the engine's pair
 // loop then batches.
 #include <concepts>
+#include <cstddef>
 #include <tuple>
 #include <type_traits>
 
@@ -39,6 +40,32 @@ inline constexpr int role_count = (0 + ... + (std::is_same_v<typename Parts::rol
 
 template <class T>
 concept has_role = requires { typename T::role; typename T::history; };
+
+/// A part with a lane form: evaluate() on lane_kinematics and a lane_history it converts to
+/// and from its history (hertz, mindlin, constant_torque and the null parts have one).
+template <class T>
+concept has_lane_form = requires(const typename T::history& h, typename T::history& out, const typename T::lane_history& l) {
+  { T::to_lanes(h) } -> std::same_as<typename T::lane_history>;
+  T::from_lanes(l, out);
+  std::tuple_size<typename T::lane_history>::value;
+  typename T::lane_settings;
+};
+
+/// A part's number of lane history vectors, and its lane settings (empty without a lane form).
+template <class T>
+constexpr std::size_t lane_vector_count() {
+  if constexpr (has_lane_form<T>) return std::tuple_size_v<typename T::lane_history>;
+  else return 0;
+}
+struct no_lane_settings {};
+template <class T>
+struct lane_settings_of {
+  using type = no_lane_settings;
+};
+template <has_lane_form T>
+struct lane_settings_of<T> {
+  using type = typename T::lane_settings;
+};
 
 }  // namespace detail
 
@@ -68,6 +95,11 @@ class contact_model {
   [[nodiscard]] bool reads_spin_axis() const noexcept {
     return part_reads_spin_axis(normal_) || part_reads_spin_axis(tangential_) || part_reads_spin_axis(rolling_);
   }
+
+  /// Whether every part has a lane form: the engine then runs the pair loop with one contact
+  /// per SIMD lane (evaluate), else in two stages (normal_stage, finish).
+  static constexpr bool has_lanes =
+      detail::has_lane_form<normal_type> && detail::has_lane_form<tangential_type> && detail::has_lane_form<rolling_type>;
 
   struct history_type {
     [[no_unique_address]] typename normal_type::history normal{};
@@ -99,13 +131,59 @@ class contact_model {
                                        history_type& h) const {
     const vec3 tangential_force = tangential_(k, p, n, h.tangential);
     const rolling_torques rolling = rolling_(k, p, n, h.rolling);
-    contact_response r;
-    r.force_on_i = n.force * k.normal + tangential_force;
-    // T_i = -c_i n x F_t, T_j = -c_j n x F_t (physics.md §0).
-    const vec3 arm = k.normal.cross(tangential_force);
-    r.torque_on_i = -k.lever_i * arm + rolling.on_i;
-    r.torque_on_j = -k.lever_j * arm + rolling.on_j;
-    r.normal_force = n.force;
+    const lane_response r = combine(to_lane(k.normal), k.lever_i, k.lever_j, n, to_lane(tangential_force),
+                                    {to_lane(rolling.on_i), to_lane(rolling.on_j)});
+    return {to_vec3(r.force_on_i), to_vec3(r.torque_on_i), to_vec3(r.torque_on_j), r.normal_force};
+  }
+
+  /// The law in lane form, for models whose parts all have one (has_lanes): straight code
+  /// over plain doubles, which the engine's pair loop vectorises across contacts.
+  static constexpr std::size_t normal_lane_vectors = detail::lane_vector_count<normal_type>();
+  static constexpr std::size_t tangential_lane_vectors = detail::lane_vector_count<tangential_type>();
+  static constexpr std::size_t rolling_lane_vectors = detail::lane_vector_count<rolling_type>();
+  /// The parts' lane histories end to end: normal, tangential, rolling.
+  using lane_history_type = lane_vectors<normal_lane_vectors + tangential_lane_vectors + rolling_lane_vectors>;
+  static lane_history_type to_lanes(const history_type& h)
+    requires has_lanes
+  {
+    lane_history_type l;
+    put(l, 0, normal_type::to_lanes(h.normal));
+    put(l, normal_lane_vectors, tangential_type::to_lanes(h.tangential));
+    put(l, normal_lane_vectors + tangential_lane_vectors, rolling_type::to_lanes(h.rolling));
+    return l;
+  }
+  static void from_lanes(const lane_history_type& l, history_type& h)
+    requires has_lanes
+  {
+    normal_type::from_lanes(take<normal_lane_vectors>(l, 0), h.normal);
+    tangential_type::from_lanes(take<tangential_lane_vectors>(l, normal_lane_vectors), h.tangential);
+    rolling_type::from_lanes(take<rolling_lane_vectors>(l, normal_lane_vectors + tangential_lane_vectors), h.rolling);
+  }
+  /// The parts' settings as numbers (each part's lane_settings), for evaluate().
+  struct lane_settings_type {
+    [[no_unique_address]] typename detail::lane_settings_of<normal_type>::type normal;
+    [[no_unique_address]] typename detail::lane_settings_of<tangential_type>::type tangential;
+    [[no_unique_address]] typename detail::lane_settings_of<rolling_type>::type rolling;
+  };
+  [[nodiscard]] lane_settings_type settings_for_lanes() const
+    requires has_lanes
+  {
+    return {normal_.settings_for_lanes(), tangential_.settings_for_lanes(), rolling_.settings_for_lanes()};
+  }
+  TILTH_INLINE lane_response evaluate(const lane_kinematics& k, const pair_parameters& p, lane_history_type& h,
+                                      const lane_settings_type& s) const
+    requires has_lanes
+  {
+    constexpr std::size_t tangential_at = normal_lane_vectors, rolling_at = tangential_at + tangential_lane_vectors;
+    auto normal_history = take<normal_lane_vectors>(h, 0);
+    auto tangential_history = take<tangential_lane_vectors>(h, tangential_at);
+    auto rolling_history = take<rolling_lane_vectors>(h, rolling_at);
+    const normal_result n = normal_.evaluate(k, p, normal_history, s.normal);
+    const lane_response r = combine(k.normal, k.lever_i, k.lever_j, n, tangential_.evaluate(k, p, n, tangential_history, s.tangential),
+                                    rolling_.evaluate(k, p, n, rolling_history, s.rolling));
+    put(h, 0, normal_history);
+    put(h, tangential_at, tangential_history);
+    put(h, rolling_at, rolling_history);
     return r;
   }
 
@@ -117,6 +195,26 @@ class contact_model {
   rolling_type& rolling() noexcept { return rolling_; }
 
  private:
+  template <std::size_t N, std::size_t M>
+  TILTH_INLINE static void put(lane_vectors<M>& to, std::size_t at, const lane_vectors<N>& from) {
+    for (std::size_t v = 0; v < N; ++v) to[at + v] = from[v];
+  }
+  template <std::size_t N, std::size_t M>
+  TILTH_INLINE static lane_vectors<N> take(const lane_vectors<M>& from, std::size_t at) {
+    lane_vectors<N> to;
+    for (std::size_t v = 0; v < N; ++v) to[v] = from[at + v];
+    return to;
+  }
+
+  /// The parts' results into one response: F = F_n n + F_t; T_i = -c_i n x F_t, T_j = -c_j n x F_t,
+  /// plus the rolling torques (physics.md §0).
+  TILTH_INLINE static lane_response combine(const lane_vec3& normal, double lever_i, double lever_j,
+                                            const normal_result& n, const lane_vec3& tangential_force,
+                                            const lane_torques& rolling) {
+    const lane_vec3 arm = cross(normal, tangential_force);
+    return {n.force * normal + tangential_force, -lever_i * arm + rolling.on_i, -lever_j * arm + rolling.on_j, n.force};
+  }
+
   template <class P>
   static bool part_reads_spin_axis(const P& part) noexcept {
     if constexpr (requires { part.reads_spin_axis(); }) return part.reads_spin_axis();

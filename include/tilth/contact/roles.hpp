@@ -1,5 +1,6 @@
 #pragma once
 // Role tags by which contact_model composes its parts, and what parts hand to each other.
+#include "tilth/core/lane_vec3.hpp"
 #include "tilth/core/vec3.hpp"
 
 namespace tilth {
@@ -27,11 +28,25 @@ struct rolling_torques {
   vec3 on_j = vec3::Zero();
 };
 
+/// The same in lane form.
+struct lane_torques {
+  lane_vec3 on_i;
+  lane_vec3 on_j;
+};
+
 /// What a contact law returns for one contact.
 struct contact_response {
   vec3 force_on_i;   ///< the force on j is its negative
   vec3 torque_on_i;  ///< about the centre of i
   vec3 torque_on_j;  ///< about the centre of j
+  double normal_force;
+};
+
+/// The same in lane form (contact laws that offer evaluate(), for the vectorised pair loop).
+struct lane_response {
+  lane_vec3 force_on_i;
+  lane_vec3 torque_on_i;
+  lane_vec3 torque_on_j;
   double normal_force;
 };
 

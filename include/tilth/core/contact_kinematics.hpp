@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "tilth/core/inline.hpp"
+#include "tilth/core/lane_vec3.hpp"
 #include "tilth/core/particle_store.hpp"
 #include "tilth/core/vec3.hpp"
 
@@ -33,8 +34,106 @@ TILTH_INLINE vec3 unit_spin(const vec3& omega) {
   return spin_squared > 0.0 ? vec3(omega * (1.0 / std::sqrt(spin_squared))) : vec3(vec3::Zero());
 }
 
+/// contact_kinematics with lane_vec3 vectors: the same fields with the same meaning, for the
+/// parts' evaluate functions, which the engine's vectorised pair loop runs one contact a lane.
+struct lane_kinematics {
+  lane_vec3 normal;
+  double overlap;
+  double effective_radius;
+  double effective_mass;
+  double normal_velocity;
+  lane_vec3 tangential_velocity;
+  double lever_i;
+  double lever_j;
+  lane_vec3 angular_velocity_i;
+  lane_vec3 angular_velocity_j;
+  lane_vec3 spin_axis_i;
+  lane_vec3 spin_axis_j;
+  double moment_of_inertia_i;
+  double moment_of_inertia_j;
+  double time_step;
+};
+
+TILTH_INLINE lane_kinematics to_lanes(const contact_kinematics& k) {
+  return {to_lane(k.normal), k.overlap, k.effective_radius, k.effective_mass, k.normal_velocity,
+          to_lane(k.tangential_velocity), k.lever_i, k.lever_j, to_lane(k.angular_velocity_i),
+          to_lane(k.angular_velocity_j), to_lane(k.spin_axis_i), to_lane(k.spin_axis_j),
+          k.moment_of_inertia_i, k.moment_of_inertia_j, k.time_step};
+}
+
 /// The part of the sphere-sphere kinematics a normal law reads: what the engine's staged pair
 /// loop keeps between the normal stage of a contact and the rest of its law.
+struct lane_pair_geometry {
+  lane_vec3 normal;
+  double overlap;
+  double effective_radius;
+  double effective_mass;
+  double normal_velocity;
+};
+
+/// The geometry of two spheres from the centre offset d = x_i - x_j, its length, the radii,
+/// inverse masses and relative velocity v_i - v_j. One reciprocal, which does not wait for
+/// |d|, gives R* = r_i r_j/(r_i + r_j) and m* = 1/(1/m_i + 1/m_j): the divider is the
+/// scarcest unit of the contact kernel.
+TILTH_INLINE lane_pair_geometry pair_geometry_of(const lane_vec3& offset, double distance, double radius_i,
+                                                 double radius_j, double inverse_mass_i, double inverse_mass_j,
+                                                 const lane_vec3& relative_velocity) {
+  lane_pair_geometry g;
+  const double radius_sum = radius_i + radius_j;
+  const double inverse_mass_sum = inverse_mass_i + inverse_mass_j;
+  const double reciprocal = 1.0 / (radius_sum * inverse_mass_sum);
+  g.normal = offset * (1.0 / distance);
+  g.overlap = radius_sum - distance;
+  g.effective_radius = radius_i * radius_j * inverse_mass_sum * reciprocal;
+  g.effective_mass = radius_sum * reciprocal;
+  g.normal_velocity = dot(relative_velocity, g.normal);
+  return g;
+}
+
+/// The levers c = R - delta/2 and v_t,c = v_t + n x (c_i w_i + c_j w_j) (physics.md §0) into k,
+/// whose geometry is set.
+TILTH_INLINE void complete_pair_motion(lane_kinematics& k, double radius_i, double radius_j,
+                                       const lane_vec3& relative_velocity) {
+  k.lever_i = radius_i - 0.5 * k.overlap;
+  k.lever_j = radius_j - 0.5 * k.overlap;
+  k.tangential_velocity = relative_velocity - k.normal_velocity * k.normal +
+                          cross(k.normal, k.lever_i * k.angular_velocity_i + k.lever_j * k.angular_velocity_j);
+}
+
+/// What the engine's pair loops read of one pair, gathered from the sphere arrays.
+struct pair_inputs {
+  lane_vec3 offset;  ///< x_i - x_j
+  double distance;   ///< |x_i - x_j|
+  double radius_i, radius_j;
+  double inverse_mass_i, inverse_mass_j;
+  lane_vec3 relative_velocity;  ///< v_i - v_j
+  lane_vec3 angular_velocity_i, angular_velocity_j;
+  lane_vec3 spin_axis_i, spin_axis_j;
+  double moment_of_inertia_i, moment_of_inertia_j;
+};
+
+/// The full sphere-sphere kinematics of one pair, in lane form.
+TILTH_INLINE lane_kinematics pair_kinematics_of(const pair_inputs& in, double dt) {
+  const lane_pair_geometry g = pair_geometry_of(in.offset, in.distance, in.radius_i, in.radius_j, in.inverse_mass_i,
+                                                in.inverse_mass_j, in.relative_velocity);
+  lane_kinematics k;
+  k.normal = g.normal;
+  k.overlap = g.overlap;
+  k.effective_radius = g.effective_radius;
+  k.effective_mass = g.effective_mass;
+  k.normal_velocity = g.normal_velocity;
+  k.angular_velocity_i = in.angular_velocity_i;
+  k.angular_velocity_j = in.angular_velocity_j;
+  k.spin_axis_i = in.spin_axis_i;
+  k.spin_axis_j = in.spin_axis_j;
+  k.moment_of_inertia_i = in.moment_of_inertia_i;
+  k.moment_of_inertia_j = in.moment_of_inertia_j;
+  k.time_step = dt;
+  complete_pair_motion(k, in.radius_i, in.radius_j, in.relative_velocity);
+  return k;
+}
+
+/// The part of the sphere-sphere kinematics a normal law reads, as vec3 (the staged pair loop).
 struct pair_geometry {
   vec3 normal;
   double overlap;
@@ -43,21 +142,25 @@ struct pair_geometry {
   double normal_velocity;
 };
 
-/// The sphere-sphere kinematics from its geometry: levers, v_t,c = v_t + n x (c_i w_i + c_j w_j)
-/// (physics.md §0), spins and inertias.
+/// The sphere-sphere kinematics from its geometry: levers, v_t,c, spins and inertias.
 TILTH_INLINE contact_kinematics complete_pair_kinematics(const contact_arrays& p, std::size_t i, std::size_t j,
                                                          const pair_geometry& g, double dt) {
+  lane_kinematics l;
+  l.normal = to_lane(g.normal);
+  l.overlap = g.overlap;
+  l.normal_velocity = g.normal_velocity;
+  l.angular_velocity_i = to_lane(p.angular_velocity[i]);
+  l.angular_velocity_j = to_lane(p.angular_velocity[j]);
+  complete_pair_motion(l, p.radius[i], p.radius[j], to_lane(p.velocity[i] - p.velocity[j]));
   contact_kinematics k;
   k.normal = g.normal;
   k.overlap = g.overlap;
   k.effective_radius = g.effective_radius;
   k.effective_mass = g.effective_mass;
   k.normal_velocity = g.normal_velocity;
-  k.lever_i = p.radius[i] - 0.5 * k.overlap;
-  k.lever_j = p.radius[j] - 0.5 * k.overlap;
-  const vec3 relative = p.velocity[i] - p.velocity[j];
-  k.tangential_velocity = relative - k.normal_velocity * k.normal +
-                          k.normal.cross(k.lever_i * p.angular_velocity[i] + k.lever_j * p.angular_velocity[j]);
+  k.lever_i = l.lever_i;
+  k.lever_j = l.lever_j;
+  k.tangential_velocity = to_vec3(l.tangential_velocity);
   k.angular_velocity_i = p.angular_velocity[i];
   k.angular_velocity_j = p.angular_velocity[j];
   k.spin_axis_i = p.spin_axis[i];
@@ -68,22 +171,12 @@ TILTH_INLINE contact_kinematics complete_pair_kinematics(const contact_arrays& p
   return k;
 }
 
-/// The geometry of spheres i and j of the store from the centre offset d = x_i - x_j and its
-/// length. One reciprocal, which does not wait for |d|, gives R* = r_i r_j/(r_i + r_j) and
-/// m* = 1/(1/m_i + 1/m_j): the divider is the scarcest unit of the contact kernel.
+/// The geometry of spheres i and j of the store from the centre offset d = x_i - x_j and its length.
 TILTH_INLINE pair_geometry make_pair_geometry(const contact_arrays& p, std::size_t i, std::size_t j, const vec3& offset,
                                               double distance) {
-  pair_geometry g;
-  const double radius_i = p.radius[i], radius_j = p.radius[j];
-  const double radius_sum = radius_i + radius_j;
-  const double inverse_mass_sum = p.inverse_mass[i] + p.inverse_mass[j];
-  const double reciprocal = 1.0 / (radius_sum * inverse_mass_sum);
-  g.normal = offset * (1.0 / distance);
-  g.overlap = radius_sum - distance;
-  g.effective_radius = radius_i * radius_j * inverse_mass_sum * reciprocal;
-  g.effective_mass = radius_sum * reciprocal;
-  g.normal_velocity = (p.velocity[i] - p.velocity[j]).dot(g.normal);
-  return g;
+  const lane_pair_geometry l = pair_geometry_of(to_lane(offset), distance, p.radius[i], p.radius[j], p.inverse_mass[i],
+                                                p.inverse_mass[j], to_lane(p.velocity[i] - p.velocity[j]));
+  return {to_vec3(l.normal), l.overlap, l.effective_radius, l.effective_mass, l.normal_velocity};
 }
 
 /// Sphere-sphere kinematics of spheres i and j of the store, from the centre offset

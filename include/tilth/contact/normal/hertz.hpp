@@ -29,14 +29,32 @@ struct hertz {
   }
 
   TILTH_INLINE normal_result operator()(const contact_kinematics& k, const pair_parameters& p, history&) const {
-    const double contact_radius = std::sqrt(k.effective_radius * k.overlap);
-    const double elastic = (4.0 / 3.0) * p.effective_youngs_modulus * contact_radius * k.overlap;
+    return force(k.effective_radius, k.overlap, k.effective_mass, k.normal_velocity, p, settings_for_lanes());
+  }
+
+  /// The same in lane form (the engine's vectorised pair loop), the settings as numbers.
+  using lane_history = lane_vectors<0>;
+  struct lane_settings {
+    double tension_floor;  ///< 0 clamped, -inf kept
+  };
+  [[nodiscard]] lane_settings settings_for_lanes() const { return {offset_unless_off(damping_tension == tension::clamped)}; }
+  TILTH_INLINE normal_result evaluate(const lane_kinematics& k, const pair_parameters& p, lane_history&,
+                                      const lane_settings& s) const {
+    return force(k.effective_radius, k.overlap, k.effective_mass, k.normal_velocity, p, s);
+  }
+  static lane_history to_lanes(const history&) { return {}; }
+  static void from_lanes(const lane_history&, history&) {}
+
+ private:
+  TILTH_INLINE static normal_result force(double effective_radius, double overlap, double effective_mass,
+                                          double normal_velocity, const pair_parameters& p, const lane_settings& s) {
+    const double contact_radius = std::sqrt(effective_radius * overlap);
+    const double elastic = (4.0 / 3.0) * p.effective_youngs_modulus * contact_radius * overlap;
     // -2 sqrt(5/6) beta sqrt(S_n m*) v_n with sqrt(S_n m*) = sqrt(2 E*) sqrt(a m*).
-    const double damping_root = std::sqrt(contact_radius * k.effective_mass);
-    const double damping = -p.normal_damping_per_root * damping_root * k.normal_velocity;
-    double total = elastic + damping;
-    if (damping_tension == tension::clamped) total = std::max(total, 0.0);
-    return {total, elastic, contact_radius, damping_root, elastic};
+    const double damping_root = std::sqrt(contact_radius * effective_mass);
+    const double damping = -p.normal_damping_per_root * damping_root * normal_velocity;
+    // max(total, 0) clamped, the total kept otherwise (see offset_unless_off).
+    return {std::max(elastic + damping, s.tension_floor), elastic, contact_radius, damping_root, elastic};
   }
 };
 

@@ -13,7 +13,9 @@
 // tau = mu_r F_el R* w_rel/|w_rel| with w_rel = w_i - w_j less its component along n, -tau on
 // i and +tau on j - about half the type A torque for equal spheres. For parity runs against
 // LIGGGHTS decks; EDEM calibrations need type A.
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "tilth/contact/roles.hpp"
 #include "tilth/core/inline.hpp"
@@ -37,24 +39,46 @@ struct constant_torque {
 
   TILTH_INLINE rolling_torques operator()(const contact_kinematics& k, const pair_parameters& p,
                                           const normal_result& n, history&) const {
+    lane_history none;
+    const lane_torques t = evaluate(tilth::to_lanes(k), p, n, none, settings_for_lanes());
+    return {to_vec3(t.on_i), to_vec3(t.on_j)};
+  }
+
+  /// The law in lane form (the engine's vectorised pair loop; operator() converts to it), the
+  /// settings as numbers: both forms are computed and the form's weight picks one.
+  using lane_history = lane_vectors<0>;
+  static lane_history to_lanes(const history&) { return {}; }
+  static void from_lanes(const lane_history&, history&) {}
+  struct lane_settings {
+    double cdt_weight;      ///< 1 for liggghts_cdt, 0 for type A
+    double limiter_offset;  ///< 0 with the anti-reversal limiter, +inf without
+  };
+  [[nodiscard]] lane_settings settings_for_lanes() const {
+    return {weight_of(form == convention::liggghts_cdt), -offset_unless_off(anti_reversal_limiter)};
+  }
+
+  TILTH_INLINE static lane_torques evaluate(const lane_kinematics& k, const pair_parameters& p, const normal_result& n,
+                                            lane_history&, const lane_settings& s) {
     const double magnitude_per_lever = p.rolling_friction * std::max(n.friction_normal_force, 0.0);
-    if (form == convention::liggghts_cdt) {
-      vec3 relative = k.angular_velocity_i - k.angular_velocity_j;
-      relative -= relative.dot(k.normal) * k.normal;  // no torsion (torsionTorque off)
-      const double spin = relative.norm();
-      if (!(spin > 0.0)) return {};
-      const vec3 tau = (magnitude_per_lever * k.effective_radius / spin) * relative;
-      return {-tau, tau};
-    }
-    return {torque(k.angular_velocity_i, k.spin_axis_i, magnitude_per_lever * k.lever_i, k.moment_of_inertia_i, k.time_step),
-            torque(k.angular_velocity_j, k.spin_axis_j, magnitude_per_lever * k.lever_j, k.moment_of_inertia_j, k.time_step)};
+    // LIGGGHTS cdt: the relative spin less its component along n (torsionTorque off); no spin,
+    // no torque.
+    lane_vec3 relative = k.angular_velocity_i - k.angular_velocity_j;
+    relative = relative - dot(relative, k.normal) * k.normal;
+    const double spin = std::sqrt(squared_norm(relative));
+    const lane_vec3 tau = (spin > 0.0 ? magnitude_per_lever * k.effective_radius / spin : 0.0) * relative;
+    // Type A: each sphere's own axis and lever.
+    const lane_vec3 on_i = torque(k.angular_velocity_i, k.spin_axis_i, magnitude_per_lever * k.lever_i,
+                                  k.moment_of_inertia_i, k.time_step, s.limiter_offset);
+    const lane_vec3 on_j = torque(k.angular_velocity_j, k.spin_axis_j, magnitude_per_lever * k.lever_j,
+                                  k.moment_of_inertia_j, k.time_step, s.limiter_offset);
+    return {blend(s.cdt_weight, -tau, on_i), blend(s.cdt_weight, tau, on_j)};
   }
 
  private:
-  [[nodiscard]] TILTH_INLINE vec3 torque(const vec3& omega, const vec3& axis, double magnitude, double inertia,
-                                         double dt) const {
-    if (anti_reversal_limiter) magnitude = std::min(magnitude, inertia * omega.dot(axis) / dt);
-    return -magnitude * axis;
+  /// -min(magnitude, I |w| / dt) axis with the limiter (offset 0), -magnitude axis without (+inf).
+  [[nodiscard]] TILTH_INLINE static lane_vec3 torque(const lane_vec3& omega, const lane_vec3& axis, double magnitude,
+                                                     double inertia, double dt, double limiter_offset) {
+    return -std::min(magnitude, inertia * dot(omega, axis) * (1.0 / dt) + limiter_offset) * axis;  // 1/dt: once a loop
   }
 };
 

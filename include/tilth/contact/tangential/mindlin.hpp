@@ -37,42 +37,58 @@ struct mindlin {
 
   TILTH_INLINE vec3 operator()(const contact_kinematics& k, const pair_parameters& p, const normal_result& n,
                                history& h) const {
-    vec3 xi = h.displacement;
-    const double out_of_plane = xi.dot(k.normal);
-    if (history_rotation == rotation::project_and_rescale) {
-      const double before_squared = xi.squaredNorm();
-      xi -= out_of_plane * k.normal;
-      const double after_squared = xi.squaredNorm();
-      if (after_squared > 0.0) xi *= std::sqrt(before_squared / after_squared);
-    } else {
-      xi -= out_of_plane * k.normal;
-    }
-    xi += k.tangential_velocity * k.time_step;
+    lane_history l = to_lanes(h);
+    const lane_vec3 force = evaluate(tilth::to_lanes(k), p, n, l, settings_for_lanes());
+    from_lanes(l, h);
+    return to_vec3(force);
+  }
+
+  /// The law in lane form (the engine's vectorised pair loop; operator() converts to it), the
+  /// settings as numbers. Branch-free: both outcomes of the Coulomb test are computed and one
+  /// is selected.
+  using lane_history = lane_vectors<1>;  ///< the displacement xi
+  static lane_history to_lanes(const history& h) { return {to_lane(h.displacement)}; }
+  static void from_lanes(const lane_history& l, history& h) { h.displacement = to_vec3(l[0]); }
+  struct lane_settings {
+    double rescale_threshold;       ///< 0 with project_and_rescale, +inf without
+    double elastic_load_offset;     ///< 0 when the Coulomb load is the law's friction normal force, else -inf
+    double total_load_offset;       ///< 0 when it is the total normal force, else -inf
+    double magnitude_load_offset;   ///< 0 when it is |F_n|, else -inf
+  };
+  [[nodiscard]] lane_settings settings_for_lanes() const {
+    const bool elastic = friction_load == coulomb_load::elastic_normal;
+    return {-offset_unless_off(history_rotation == rotation::project_and_rescale), offset_unless_off(elastic),
+            offset_unless_off(!elastic), offset_unless_off(friction_load == coulomb_load::total_normal_magnitude)};
+  }
+
+  TILTH_INLINE static lane_vec3 evaluate(const lane_kinematics& k, const pair_parameters& p, const normal_result& n,
+                                         lane_history& h, const lane_settings& s) {
+    lane_vec3 xi = h[0];
+    const double before_squared = squared_norm(xi);
+    xi = xi - dot(xi, k.normal) * k.normal;
+    // Rescaled with project_and_rescale (else the threshold is +inf) when a length is left.
+    const double after_squared = squared_norm(xi);
+    xi = xi * (after_squared > s.rescale_threshold ? std::sqrt(before_squared / after_squared) : 1.0);
+    xi = xi + k.tangential_velocity * k.time_step;
 
     const double stiffness = 8.0 * p.effective_shear_modulus * n.contact_radius;
-    vec3 force = -stiffness * xi;
-    const double cap = p.static_friction * load(n);
-    const double elastic_squared = force.squaredNorm();
-    if (elastic_squared > cap * cap) {
-      // Gross sliding: the force sits on the Coulomb cone, xi is the spring that carries it.
-      force *= cap / std::sqrt(elastic_squared);
-      xi = -force / stiffness;
-    } else {
-      // -2 sqrt(5/6) beta sqrt(S_t m*) v_t with sqrt(S_t m*) = sqrt(8 G*) sqrt(a m*).
-      force -= (p.tangential_damping_per_root * n.damping_root) * k.tangential_velocity;
-    }
-    h.displacement = xi;
-    return force;
+    const lane_vec3 elastic = -stiffness * xi;
+    const double cap = p.static_friction * load(n, s);
+    const double elastic_squared = squared_norm(elastic);
+    // Gross sliding: the force sits on the Coulomb cone, xi is the spring that carries it.
+    const bool sliding = elastic_squared > cap * cap;
+    const lane_vec3 sliding_force = elastic * (cap / std::sqrt(elastic_squared));
+    // Sticking: -2 sqrt(5/6) beta sqrt(S_t m*) v_t with sqrt(S_t m*) = sqrt(8 G*) sqrt(a m*).
+    const lane_vec3 sticking_force = elastic - (p.tangential_damping_per_root * n.damping_root) * k.tangential_velocity;
+    h[0] = select(sliding, sliding_force * (-1.0 / stiffness), xi);  // one division, not three
+    return select(sliding, sliding_force, sticking_force);
   }
 
  private:
-  [[nodiscard]] TILTH_INLINE double load(const normal_result& n) const {
-    switch (friction_load) {
-      case coulomb_load::total_normal_positive: return std::max(n.force, 0.0);
-      case coulomb_load::total_normal_magnitude: return std::abs(n.force);
-      case coulomb_load::elastic_normal: break;
-    }
-    return std::max(n.friction_normal_force, 0.0);
+  /// max(F_friction, 0), max(F_n, 0) or max(F_n, -F_n) = |F_n|, by the offsets (offset_unless_off).
+  [[nodiscard]] TILTH_INLINE static double load(const normal_result& n, const lane_settings& s) {
+    const double positive = std::max(n.friction_normal_force + s.elastic_load_offset, n.force + s.total_load_offset);
+    return std::max(std::max(positive, -n.force + s.magnitude_load_offset), 0.0);
   }
 };
 
