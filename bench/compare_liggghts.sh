@@ -60,6 +60,7 @@ peak_kb() { sleep "$rest"; /usr/bin/time -f "%M" -o "$work/rss" "$@" > "$work/ou
 printf "| benchmark | n | N | steps | engine | threads | loop s | particle-steps/s | coordination | peak RSS B/particle |\n"
 printf "|---|---|---|---|---|---|---|---|---|---|\n"
 declare -A rate
+# Each run's loop time goes to stderr as it ends (progress, and the spread behind a median).
 # Each repetition runs every configuration once (both engines, both benchmarks, both sizes),
 # so a slow phase of the host falls on all of them alike, not on one size's block of runs:
 # the n = 40 / n = 20 ratios swung between 0.83 and 1.30 from run to run with the blocks.
@@ -74,6 +75,7 @@ for r in $(seq "$repeats"); do
       loop=$(grep "Loop time" "$work/out" | awk '{print $4}')
       coord=$(awk -v s="$steps" '$1==s && NF>=5 {print $4}' "$work/out" | tail -1)
       echo "$loop $coord $kb" >> "$work/lig-$b-$n"
+      echo "run $r/$repeats $b n=$n LIGGGHTS 1 thread: loop $loop s ($(date -u +%H:%M:%S))" >&2
       for t in $threads; do
         one=(); [ "$t" = 1 ] && one=("${pin[@]}")
         kb=$(peak_kb "${one[@]}" "$build/bench/tilth-bench-$b" --n "$n" --steps "$steps" --threads "$t")
@@ -81,6 +83,7 @@ for r in $(seq "$repeats"); do
         loop=$(sed -E 's/.*loop_s=([^ ]+).*/\1/' <<< "$line")
         coord=$(sed -E 's/.*coordination=([^ ]+).*/\1/' <<< "$line")
         echo "$loop $coord $kb" >> "$work/til$t-$b-$n"
+        echo "run $r/$repeats $b n=$n tilth $t thread(s): loop $loop s ($(date -u +%H:%M:%S))" >&2
       done
     done
   done
