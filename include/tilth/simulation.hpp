@@ -887,6 +887,30 @@ class simulation {
     }
   }
 
+  /// Up to `capacity` touching pairs of rows [i, end), resuming at row i, entry k (both
+  /// advanced past what was taken): add(slot, i, j, k, offset, distance squared, r_i, row
+  /// material index) for each in reach, slots from 0. Returns the number taken.
+  template <class Add>
+  TILTH_INLINE static std::size_t gather_touching(const pair_loop_arrays& a, const ContactLaw& law, std::uint32_t& i,
+                                                  std::uint32_t& k, std::uint32_t end, std::size_t capacity, Add&& add) {
+    std::size_t count = 0;
+    for (; i < end; ++i, k = a.row_start[i]) {
+      const vec3 xi = a.spheres.position[i];
+      const double ri = a.spheres.radius[i];
+      const std::size_t row_material = static_cast<std::size_t>(a.spheres.material[i]) * a.materials;
+      const std::uint32_t row_end = a.row_start[i + 1];
+      for (; k < row_end && count < capacity; ++k) {
+        const std::uint32_t j = a.partner[k];
+        vec3 d;
+        double distance_squared;
+        if (!in_reach(a, law, i, j, k, xi, ri, row_material, d, distance_squared)) continue;
+        add(count++, i, j, k, d, distance_squared, ri, row_material);
+      }
+      if (k < row_end) break;  // the batch is full inside this row
+    }
+    return count;
+  }
+
   /// Contacts per batch of the vectorised pair loop (its arrays stay in L1).
   static constexpr std::size_t lane_batch_size = 32;
   /// A batch of touching pairs as structure of arrays: what the gather stage read of each pair,
@@ -973,44 +997,34 @@ class simulation {
     lane_batch batch;
     std::uint32_t i = begin, k = begin < end ? a.row_start[begin] : 0;
     while (i < end) {
-      std::size_t count = 0;
-      for (; i < end; ++i, k = a.row_start[i]) {
-        const vec3 xi = a.spheres.position[i];
-        const double ri = a.spheres.radius[i];
-        const std::size_t row_material = static_cast<std::size_t>(a.spheres.material[i]) * a.materials;
-        const std::uint32_t row_end = a.row_start[i + 1];
-        for (; k < row_end && count < lane_batch_size; ++k) {
-          const std::uint32_t j = a.partner[k];
-          vec3 d;
-          double distance_squared;
-          if (!in_reach(a, law, i, j, k, xi, ri, row_material, d, distance_squared)) continue;
-          const std::size_t c = count++;
-          batch.row[c] = i;
-          batch.entry[c] = k;
-          batch.pair_index[c] = static_cast<std::uint32_t>(row_material + a.spheres.material[j]);
-          batch.offset.set(c, d);
-          batch.distance[c] = std::sqrt(distance_squared);
-          batch.radius_i[c] = ri;
-          batch.radius_j[c] = v.radius[j];
-          batch.inverse_mass_i[c] = v.inverse_mass[i];
-          batch.inverse_mass_j[c] = v.inverse_mass[j];
-          batch.relative_velocity.set(c, vec3(v.velocity[i] - v.velocity[j]));
-          batch.angular_velocity_i.set(c, v.angular_velocity[i]);
-          batch.angular_velocity_j.set(c, v.angular_velocity[j]);
-          if (spin_axes) {
-            batch.spin_axis_i.set(c, v.spin_axis[i]);
-            batch.spin_axis_j.set(c, v.spin_axis[j]);
-          } else {
-            batch.spin_axis_i.set(c, lane_vec3{});
-            batch.spin_axis_j.set(c, lane_vec3{});
-          }
-          batch.moment_of_inertia_i[c] = v.moment_of_inertia[i];
-          batch.moment_of_inertia_j[c] = v.moment_of_inertia[j];
-          const typename lane_batch::lane_history history = ContactLaw::to_lanes(a.history[k]);
-          for (std::size_t h = 0; h < lane_batch::history_vectors; ++h) batch.history[h].set(c, history[h]);
-        }
-        if (k < row_end) break;  // the batch is full inside this row
-      }
+      const std::size_t count = gather_touching(
+          a, law, i, k, end, lane_batch_size,
+          [&](std::size_t c, std::uint32_t row, std::uint32_t j, std::uint32_t entry, const vec3& d, double distance_squared,
+              double ri, std::size_t row_material) TILTH_LAMBDA_INLINE {
+            batch.row[c] = row;
+            batch.entry[c] = entry;
+            batch.pair_index[c] = static_cast<std::uint32_t>(row_material + a.spheres.material[j]);
+            batch.offset.set(c, d);
+            batch.distance[c] = std::sqrt(distance_squared);
+            batch.radius_i[c] = ri;
+            batch.radius_j[c] = v.radius[j];
+            batch.inverse_mass_i[c] = v.inverse_mass[row];
+            batch.inverse_mass_j[c] = v.inverse_mass[j];
+            batch.relative_velocity.set(c, vec3(v.velocity[row] - v.velocity[j]));
+            batch.angular_velocity_i.set(c, v.angular_velocity[row]);
+            batch.angular_velocity_j.set(c, v.angular_velocity[j]);
+            if (spin_axes) {
+              batch.spin_axis_i.set(c, v.spin_axis[row]);
+              batch.spin_axis_j.set(c, v.spin_axis[j]);
+            } else {
+              batch.spin_axis_i.set(c, lane_vec3{});
+              batch.spin_axis_j.set(c, lane_vec3{});
+            }
+            batch.moment_of_inertia_i[c] = v.moment_of_inertia[row];
+            batch.moment_of_inertia_j[c] = v.moment_of_inertia[j];
+            const typename lane_batch::lane_history history = ContactLaw::to_lanes(a.history[entry]);
+            for (std::size_t h = 0; h < lane_batch::history_vectors; ++h) batch.history[h].set(c, history[h]);
+          });
       lane_evaluate(law, batch, count, a.table, a.dt);
       for (std::size_t c = 0; c < count; ++c) {
         const std::uint32_t si = batch.row[c], entry = batch.entry[c];
@@ -1040,26 +1054,17 @@ class simulation {
     std::uint32_t i = begin, k = begin < end ? a.row_start[begin] : 0;
     while (i < end) {
       // Stage 1: up to staged_batch touching pairs, resuming where the last batch stopped.
-      std::size_t count = 0;
-      for (; i < end; ++i, k = a.row_start[i]) {
-        const vec3 xi = a.spheres.position[i];
-        const double ri = a.spheres.radius[i];
-        const std::size_t row_material = static_cast<std::size_t>(a.spheres.material[i]) * a.materials;
-        const std::uint32_t row_end = a.row_start[i + 1];
-        for (; k < row_end && count < staged_batch; ++k) {
-          const std::uint32_t j = a.partner[k];
-          vec3 d;
-          double distance_squared;
-          if (!in_reach(a, law, i, j, k, xi, ri, row_material, d, distance_squared)) continue;
-          staged_contact& c = batch[count++];
-          c.i = i;
-          c.k = k;
-          c.geometry = make_pair_geometry(a.view, i, j, d, std::sqrt(distance_squared));
-          c.normal_part = law.normal_stage(complete_pair_kinematics(a.view, i, j, c.geometry, a.dt),
-                                           a.table[row_material + a.spheres.material[j]], a.history[k]);
-        }
-        if (k < row_end) break;  // the batch is full inside this row
-      }
+      const std::size_t count = gather_touching(
+          a, law, i, k, end, staged_batch,
+          [&](std::size_t slot, std::uint32_t row, std::uint32_t j, std::uint32_t entry, const vec3& d, double distance_squared,
+              double /*ri*/, std::size_t row_material) TILTH_LAMBDA_INLINE {
+            staged_contact& c = batch[slot];
+            c.i = row;
+            c.k = entry;
+            c.geometry = make_pair_geometry(a.view, row, j, d, std::sqrt(distance_squared));
+            c.normal_part = law.normal_stage(complete_pair_kinematics(a.view, row, j, c.geometry, a.dt),
+                                             a.table[row_material + a.spheres.material[j]], a.history[entry]);
+          });
       // Stage 2: the rest of each contact's law and its force updates, in list order.
       for (std::size_t c = 0; c < count; ++c) {
         const staged_contact& s = batch[c];
