@@ -21,6 +21,7 @@
 // of spheres alone, never on which thread ran which: no atomics on the contacts, and the same
 // result for the same thread count. One thread: one chunk, no slots.
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <concepts>
