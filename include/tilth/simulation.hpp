@@ -1104,6 +1104,119 @@ class simulation {
 
   /// Wall w against its candidates [begin, end); returns the force the spheres put on it.
   vec3 wall_range(std::size_t w, std::size_t begin, std::size_t end, std::size_t& contact_count, vec3& wall_torque) {
+    if constexpr (lane_law) return lane_wall_range(w, begin, end, contact_count, wall_torque);
+    else return single_wall_range(w, begin, end, contact_count, wall_torque);
+  }
+
+  /// Whether a sphere of radius ri whose centre lies `distance` in front of a wall is in
+  /// reach of it (behind the wall is out: a plane pushes only from its front).
+  TILTH_INLINE static bool wall_in_reach(const ContactLaw& law, const pair_parameters& pp, double ri, double distance) {
+    return distance > 0.0 && distance < ri + law.interaction_range(pp, ri, wall_radius);
+  }
+
+  /// A batch of one wall's touching candidates as structure of arrays (the lane wall loop):
+  /// what the gather read of each sphere, what the law returned, the candidate's slot.
+  struct wall_lane_batch {
+    using lane_history = typename ContactLaw::lane_history_type;
+    static constexpr std::size_t history_vectors = std::tuple_size_v<lane_history>;
+    using components = typename lane_batch::components;
+    components relative_velocity, angular_velocity, spin_axis;
+    alignas(64) double overlap[lane_batch_size];
+    alignas(64) double distance[lane_batch_size];
+    alignas(64) double radius[lane_batch_size];
+    alignas(64) double mass[lane_batch_size];
+    alignas(64) double moment_of_inertia[lane_batch_size];
+    std::array<components, history_vectors> history;
+    components force, torque;
+    std::uint32_t pair_index[lane_batch_size];
+    std::uint32_t slot[lane_batch_size];
+  };
+
+  /// The law on contacts [0, count) of a wall batch, one contact per SIMD lane (as lane_evaluate).
+  TILTH_INLINE static void wall_lane_evaluate(const ContactLaw& law, wall_lane_batch& batch_ref, std::size_t count,
+                                              const lane_vec3 normal, const pair_parameters* table, double dt) {
+    wall_lane_batch* __restrict batch = &batch_ref;
+    auto settings = law.settings_for_lanes();
+    opaque_to_optimiser(settings);  // see lane_evaluate
+    for (std::size_t c = 0; c < count; ++c) {
+      const wall_inputs in{normal, batch->overlap[c], batch->radius[c], batch->mass[c], batch->relative_velocity.get(c),
+                           batch->angular_velocity.get(c), batch->spin_axis.get(c), batch->moment_of_inertia[c]};
+      lane_kinematics k = wall_kinematics_of(in, dt);  // not const (see lane_evaluate)
+      typename wall_lane_batch::lane_history history;
+      for (std::size_t h = 0; h < wall_lane_batch::history_vectors; ++h) history[h] = batch->history[h].get(c);
+      const lane_response r = law.evaluate(k, table[batch->pair_index[c]], history, settings);
+      for (std::size_t h = 0; h < wall_lane_batch::history_vectors; ++h) batch->history[h].set(c, history[h]);
+      batch->force.set(c, r.force_on_i);
+      batch->torque.set(c, r.torque_on_i);
+    }
+  }
+
+  /// Wall w against its candidates [begin, end) in batches of touching ones, the law in SIMD
+  /// lanes; forces added in candidate order, as single_wall_range does.
+  vec3 lane_wall_range(std::size_t w, std::size_t begin, std::size_t end, std::size_t& contact_count, vec3& wall_torque) {
+    particle_store& p = particles_;
+    const auto [force, torque, position, radius, material] = hot_arrays();
+    const contact_arrays view = p.contact_view();
+    const double dt = settings_.time_step;
+    const std::size_t materials = materials_.size();
+    const plane wall = walls_[w];
+    const lane_vec3 normal = to_lane(wall.normal);
+    const std::uint32_t* const candidates = wall_candidates_[w].data();
+    history_type* const history = wall_history_[w].data();
+    const pair_parameters* const table = pair_table_.data();
+    const ContactLaw law = law_;
+    const bool spin_axes = spin_axis_live();
+    std::size_t contacts = 0;
+    vec3 wall_force = vec3::Zero(), torque_sum = vec3::Zero();
+    wall_lane_batch batch;
+    for (std::size_t c = begin; c < end;) {
+      std::size_t count = 0;
+      for (; c < end && count < lane_batch_size; ++c) {
+        const std::uint32_t i = candidates[c];
+        const double distance = wall.signed_distance(position[i]);
+        const std::size_t pair_index = material[i] * materials + wall.material;
+        const double ri = radius[i];
+        if (!wall_in_reach(law, table[pair_index], ri, distance)) {
+          history[c] = history_type{};  // out of reach: the contact is over
+          continue;
+        }
+        batch.slot[count] = static_cast<std::uint32_t>(c);
+        batch.pair_index[count] = static_cast<std::uint32_t>(pair_index);
+        batch.overlap[count] = ri - distance;
+        batch.distance[count] = distance;
+        batch.radius[count] = ri;
+        batch.mass[count] = view.mass[i];
+        batch.relative_velocity.set(count, vec3(view.velocity[i] - wall.velocity));
+        batch.angular_velocity.set(count, view.angular_velocity[i]);
+        if (spin_axes) batch.spin_axis.set(count, view.spin_axis[i]);
+        else batch.spin_axis.set(count, lane_vec3{});
+        batch.moment_of_inertia[count] = view.moment_of_inertia[i];
+        const typename wall_lane_batch::lane_history h = ContactLaw::to_lanes(history[c]);
+        for (std::size_t v = 0; v < wall_lane_batch::history_vectors; ++v) batch.history[v].set(count, h[v]);
+        ++count;
+      }
+      wall_lane_evaluate(law, batch, count, normal, table, dt);
+      for (std::size_t k = 0; k < count; ++k) {
+        const std::size_t slot = batch.slot[k];
+        const std::uint32_t i = candidates[slot];
+        typename wall_lane_batch::lane_history h;
+        for (std::size_t v = 0; v < wall_lane_batch::history_vectors; ++v) h[v] = batch.history[v].get(k);
+        ContactLaw::from_lanes(h, history[slot]);
+        const vec3 f = to_vec3(batch.force.get(k));
+        add(force[i], f);
+        add(torque[i], to_vec3(batch.torque.get(k)));
+        wall_force -= f;
+        torque_sum -= (position[i] - batch.distance[k] * wall.normal - wall.point).cross(f);  // at the contact point
+        contacts += batch.overlap[k] > 0.0 ? 1 : 0;
+      }
+    }
+    contact_count += contacts;
+    wall_torque = torque_sum;
+    return wall_force;
+  }
+
+  /// Wall w against its candidates [begin, end), one contact at a time (laws without a lane form).
+  vec3 single_wall_range(std::size_t w, std::size_t begin, std::size_t end, std::size_t& contact_count, vec3& wall_torque) {
     particle_store& p = particles_;
     const auto [force, torque, position, radius, material] = hot_arrays();
     std::size_t contacts = 0;
@@ -1120,7 +1233,7 @@ class simulation {
       const double distance = wall.signed_distance(position[i]);
       const pair_parameters& pp = pair_table_[material[i] * materials + wall.material];
       const double ri = radius[i];
-      if (distance <= 0.0 || distance >= ri + law.interaction_range(pp, ri, wall_radius)) {
+      if (!wall_in_reach(law, pp, ri, distance)) {
         history[c] = history_type{};
         continue;
       }

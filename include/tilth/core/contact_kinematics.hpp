@@ -186,21 +186,54 @@ TILTH_INLINE contact_kinematics make_pair_kinematics(const contact_arrays& p, st
   return complete_pair_kinematics(p, i, j, make_pair_geometry(p, i, j, offset, distance), dt);
 }
 
+/// What the engine's wall loops read of one sphere against a wall.
+struct wall_inputs {
+  lane_vec3 normal;             ///< unit normal from the wall to the sphere
+  double overlap;
+  double radius, mass;
+  lane_vec3 relative_velocity;  ///< v_i - v_wall at the contact point
+  lane_vec3 angular_velocity, spin_axis;
+  double moment_of_inertia;
+};
+
+/// Sphere-wall kinematics in lane form: the wall is body j with R_j, m_j -> infinity
+/// (R* = R_i, m* = m_i, no lever, spin or inertia of its own).
+TILTH_INLINE lane_kinematics wall_kinematics_of(const wall_inputs& in, double dt) {
+  lane_kinematics k;
+  k.normal = in.normal;
+  k.overlap = in.overlap;
+  k.effective_radius = in.radius;
+  k.effective_mass = in.mass;
+  k.lever_i = in.radius - 0.5 * in.overlap;
+  k.lever_j = 0.0;
+  k.normal_velocity = dot(in.relative_velocity, in.normal);
+  k.tangential_velocity = in.relative_velocity - k.normal_velocity * in.normal + cross(in.normal, k.lever_i * in.angular_velocity);
+  k.angular_velocity_i = in.angular_velocity;
+  k.angular_velocity_j = lane_vec3{};
+  k.spin_axis_i = in.spin_axis;
+  k.spin_axis_j = lane_vec3{};
+  k.moment_of_inertia_i = in.moment_of_inertia;
+  k.moment_of_inertia_j = 0.0;
+  k.time_step = dt;
+  return k;
+}
+
 /// Sphere-wall kinematics: the wall is body j with R_j, m_j -> infinity (R* = R_i, m* = m_i).
 /// `wall_velocity` is the wall's velocity at the contact point.
 TILTH_INLINE contact_kinematics make_wall_kinematics(const contact_arrays& p, std::size_t i, const vec3& normal,
                                                      double overlap, const vec3& wall_velocity, double dt) {
+  const lane_kinematics l = wall_kinematics_of({to_lane(normal), overlap, p.radius[i], p.mass[i], to_lane(p.velocity[i] - wall_velocity),
+                                                to_lane(p.angular_velocity[i]), to_lane(p.spin_axis[i]), p.moment_of_inertia[i]},
+                                               dt);
   contact_kinematics k;
-  const double radius = p.radius[i];
   k.normal = normal;
   k.overlap = overlap;
-  k.effective_radius = radius;
-  k.effective_mass = p.mass[i];
-  k.lever_i = radius - 0.5 * overlap;
-  k.lever_j = 0.0;
-  const vec3 relative = p.velocity[i] - wall_velocity;
-  k.normal_velocity = relative.dot(normal);
-  k.tangential_velocity = relative - k.normal_velocity * normal + normal.cross(k.lever_i * p.angular_velocity[i]);
+  k.effective_radius = l.effective_radius;
+  k.effective_mass = l.effective_mass;
+  k.lever_i = l.lever_i;
+  k.lever_j = l.lever_j;
+  k.normal_velocity = l.normal_velocity;
+  k.tangential_velocity = to_vec3(l.tangential_velocity);
   k.angular_velocity_i = p.angular_velocity[i];
   k.angular_velocity_j = vec3::Zero();
   k.spin_axis_i = p.spin_axis[i];
