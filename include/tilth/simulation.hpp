@@ -951,6 +951,20 @@ class simulation {
     std::uint32_t entry[lane_batch_size];
   };
 
+  /// The law on lane c of a batch: its history vectors read from and written back to the
+  /// batch's arrays, through a local (a reference into the batch hides the access pattern from
+  /// the vectoriser).
+  template <class Components, std::size_t N, class Settings>
+  TILTH_INLINE static lane_response law_in_lane(const ContactLaw& law, lane_kinematics& k, const pair_parameters& pp,
+                                                std::array<Components, N>& history_arrays, std::size_t c,
+                                                const Settings& settings) {
+    typename ContactLaw::lane_history_type history;
+    for (std::size_t h = 0; h < N; ++h) history[h] = history_arrays[h].get(c);
+    const lane_response r = law.evaluate(k, pp, history, settings);
+    for (std::size_t h = 0; h < N; ++h) history_arrays[h].set(c, history[h]);
+    return r;
+  }
+
   /// The law on contacts [0, count) of a batch, one contact per SIMD lane: no call, no branch
   /// that differs between contacts (the parts select), so the compiler vectorises the loop.
   TILTH_INLINE static void lane_evaluate(const ContactLaw& law, lane_batch& batch_ref, std::size_t count,
@@ -974,11 +988,7 @@ class simulation {
       in.moment_of_inertia_i = batch->moment_of_inertia_i[c];
       in.moment_of_inertia_j = batch->moment_of_inertia_j[c];
       lane_kinematics k = pair_kinematics_of(in, dt);  // not const: GCC would then keep it in memory (no SRA)
-      // Through a local: a reference into the batch hides the access pattern from the vectoriser.
-      typename lane_batch::lane_history history;
-      for (std::size_t h = 0; h < lane_batch::history_vectors; ++h) history[h] = batch->history[h].get(c);
-      const lane_response r = law.evaluate(k, table[batch->pair_index[c]], history, settings);
-      for (std::size_t h = 0; h < lane_batch::history_vectors; ++h) batch->history[h].set(c, history[h]);
+      const lane_response r = law_in_lane(law, k, table[batch->pair_index[c]], batch->history, c, settings);
       batch->force.set(c, r.force_on_i);
       batch->torque_i.set(c, r.torque_on_i);
       batch->torque_j.set(c, r.torque_on_j);
@@ -1142,10 +1152,7 @@ class simulation {
       const wall_inputs in{normal, batch->overlap[c], batch->radius[c], batch->mass[c], batch->relative_velocity.get(c),
                            batch->angular_velocity.get(c), batch->spin_axis.get(c), batch->moment_of_inertia[c]};
       lane_kinematics k = wall_kinematics_of(in, dt);  // not const (see lane_evaluate)
-      typename wall_lane_batch::lane_history history;
-      for (std::size_t h = 0; h < wall_lane_batch::history_vectors; ++h) history[h] = batch->history[h].get(c);
-      const lane_response r = law.evaluate(k, table[batch->pair_index[c]], history, settings);
-      for (std::size_t h = 0; h < wall_lane_batch::history_vectors; ++h) batch->history[h].set(c, history[h]);
+      const lane_response r = law_in_lane(law, k, table[batch->pair_index[c]], batch->history, c, settings);
       batch->force.set(c, r.force_on_i);
       batch->torque.set(c, r.torque_on_i);
     }

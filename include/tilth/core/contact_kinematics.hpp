@@ -142,33 +142,45 @@ struct pair_geometry {
   double normal_velocity;
 };
 
+/// lane_kinematics as contact_kinematics: the same fields.
+TILTH_INLINE contact_kinematics to_contact_kinematics(const lane_kinematics& l) {
+  contact_kinematics k;
+  k.normal = to_vec3(l.normal);
+  k.overlap = l.overlap;
+  k.effective_radius = l.effective_radius;
+  k.effective_mass = l.effective_mass;
+  k.normal_velocity = l.normal_velocity;
+  k.tangential_velocity = to_vec3(l.tangential_velocity);
+  k.lever_i = l.lever_i;
+  k.lever_j = l.lever_j;
+  k.angular_velocity_i = to_vec3(l.angular_velocity_i);
+  k.angular_velocity_j = to_vec3(l.angular_velocity_j);
+  k.spin_axis_i = to_vec3(l.spin_axis_i);
+  k.spin_axis_j = to_vec3(l.spin_axis_j);
+  k.moment_of_inertia_i = l.moment_of_inertia_i;
+  k.moment_of_inertia_j = l.moment_of_inertia_j;
+  k.time_step = l.time_step;
+  return k;
+}
+
 /// The sphere-sphere kinematics from its geometry: levers, v_t,c, spins and inertias.
 TILTH_INLINE contact_kinematics complete_pair_kinematics(const contact_arrays& p, std::size_t i, std::size_t j,
                                                          const pair_geometry& g, double dt) {
   lane_kinematics l;
   l.normal = to_lane(g.normal);
   l.overlap = g.overlap;
+  l.effective_radius = g.effective_radius;
+  l.effective_mass = g.effective_mass;
   l.normal_velocity = g.normal_velocity;
   l.angular_velocity_i = to_lane(p.angular_velocity[i]);
   l.angular_velocity_j = to_lane(p.angular_velocity[j]);
+  l.spin_axis_i = to_lane(p.spin_axis[i]);
+  l.spin_axis_j = to_lane(p.spin_axis[j]);
+  l.moment_of_inertia_i = p.moment_of_inertia[i];
+  l.moment_of_inertia_j = p.moment_of_inertia[j];
+  l.time_step = dt;
   complete_pair_motion(l, p.radius[i], p.radius[j], to_lane(p.velocity[i] - p.velocity[j]));
-  contact_kinematics k;
-  k.normal = g.normal;
-  k.overlap = g.overlap;
-  k.effective_radius = g.effective_radius;
-  k.effective_mass = g.effective_mass;
-  k.normal_velocity = g.normal_velocity;
-  k.lever_i = l.lever_i;
-  k.lever_j = l.lever_j;
-  k.tangential_velocity = to_vec3(l.tangential_velocity);
-  k.angular_velocity_i = p.angular_velocity[i];
-  k.angular_velocity_j = p.angular_velocity[j];
-  k.spin_axis_i = p.spin_axis[i];
-  k.spin_axis_j = p.spin_axis[j];
-  k.moment_of_inertia_i = p.moment_of_inertia[i];
-  k.moment_of_inertia_j = p.moment_of_inertia[j];
-  k.time_step = dt;
-  return k;
+  return to_contact_kinematics(l);
 }
 
 /// The geometry of spheres i and j of the store from the centre offset d = x_i - x_j and its length.
@@ -222,26 +234,10 @@ TILTH_INLINE lane_kinematics wall_kinematics_of(const wall_inputs& in, double dt
 /// `wall_velocity` is the wall's velocity at the contact point.
 TILTH_INLINE contact_kinematics make_wall_kinematics(const contact_arrays& p, std::size_t i, const vec3& normal,
                                                      double overlap, const vec3& wall_velocity, double dt) {
-  const lane_kinematics l = wall_kinematics_of({to_lane(normal), overlap, p.radius[i], p.mass[i], to_lane(p.velocity[i] - wall_velocity),
-                                                to_lane(p.angular_velocity[i]), to_lane(p.spin_axis[i]), p.moment_of_inertia[i]},
-                                               dt);
-  contact_kinematics k;
-  k.normal = normal;
-  k.overlap = overlap;
-  k.effective_radius = l.effective_radius;
-  k.effective_mass = l.effective_mass;
-  k.lever_i = l.lever_i;
-  k.lever_j = l.lever_j;
-  k.normal_velocity = l.normal_velocity;
-  k.tangential_velocity = to_vec3(l.tangential_velocity);
-  k.angular_velocity_i = p.angular_velocity[i];
-  k.angular_velocity_j = vec3::Zero();
-  k.spin_axis_i = p.spin_axis[i];
-  k.spin_axis_j = vec3::Zero();
-  k.moment_of_inertia_i = p.moment_of_inertia[i];
-  k.moment_of_inertia_j = 0.0;
-  k.time_step = dt;
-  return k;
+  return to_contact_kinematics(wall_kinematics_of({to_lane(normal), overlap, p.radius[i], p.mass[i],
+                                                   to_lane(p.velocity[i] - wall_velocity), to_lane(p.angular_velocity[i]),
+                                                   to_lane(p.spin_axis[i]), p.moment_of_inertia[i]},
+                                                  dt));
 }
 
 /// The same from the store (tests and one-off evaluations; the engine passes its view).
