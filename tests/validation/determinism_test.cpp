@@ -186,9 +186,10 @@ TEST_CASE("the lane, staged and one-pass pair loops compute the same contacts") 
   // lane forms), laws with stages only in two stages, other laws in one pass (walls one contact
   // at a time); the physics is the same code (the parts' operator() calls their lane form). A
   // fast gas: collisions, sliding, walls and 20 list builds in 4000 steps (measured: leaving the
-  // wall history write-back out of the lane wall loop moves the states 1.2e-4 m). The staged and one-pass loops are bit-identical in a generic build;
-  // fused multiply-adds may contract the code shapes differently (the vectorised loop too), so
-  // rounding is allowed (measured: 9e-19 m with g++ 12, x86-64-v3; radius 1 mm).
+  // wall history write-back out of the lane wall loop moves the states 1.2e-4 m). The staged and
+  // one-pass loops are bit-identical in a generic build; fused multiply-adds may contract the
+  // code shapes differently (the vectorised loops too), so rounding is allowed (measured: 9e-19 m
+  // with g++ 12, x86-64-v3; radius 1 mm).
   std::uint64_t builds_lanes = 0, builds_staged = 0, builds_one_pass = 0;
   const auto lanes = gas(tilth::verlet_list<tilth::linked_cell>(2e-4), 4000, builds_lanes);
   const auto staged = gas<tilth::verlet_list<tilth::linked_cell>, staged_hertz_mindlin>(
