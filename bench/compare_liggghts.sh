@@ -12,6 +12,9 @@
 # Runs on more threads are never pinned.
 # --rest S idles S seconds before each timed run: on a VM whose host caps sustained CPU use
 # (this project's does, after minutes of load) the runs then start from the same state.
+# With two sizes of settle it also runs tilth at the smaller n for the larger n's steps, the
+# same physical state (benchmark.md gives the sizes different step counts, so the smaller
+# one ends with more contacts per sphere), and prints that linearity ratio as well.
 # Installs Debian's liggghts if it is missing (as root). Needs the bench programs built
 # (scripts/build.sh release). Decks: ../shared/bench/{settle,dense}.lig beside the checkout,
 # or set LIGGGHTS_DECKS. LIGGGHTS runs one process (its threads are not comparable).
@@ -27,7 +30,7 @@ while [ $# -gt 0 ]; do
     --rest) rest="$2"; shift 2;;
     --cpu) cpu="$2"; shift 2;;
     --build) build="$2"; shift 2;;
-    -h|--help) sed -n '2,17p' "$0"; exit 0;;
+    -h|--help) sed -n '2,20p' "$0"; exit 0;;
     *) echo "unknown option $1" >&2; exit 2;;
   esac
 done
@@ -67,6 +70,8 @@ declare -A rate
 for b in $benchmarks; do for n in $sizes; do
   : > "$work/lig-$b-$n"; for t in $threads; do : > "$work/til$t-$b-$n"; done
 done; done
+first=${sizes%% *}; last=${sizes##* }
+: > "$work/same-settle"
 for r in $(seq "$repeats"); do
   for b in $benchmarks; do
     for n in $sizes; do
@@ -86,6 +91,15 @@ for r in $(seq "$repeats"); do
         echo "run $r/$repeats $b n=$n tilth $t thread(s): loop $loop s ($(date -u +%H:%M:%S))" >&2
       done
     done
+    if [ "$b" = settle ] && [ "$first" != "$last" ]; then
+      # settle's sizes run different step counts, so n = first ends denser (more contacts per
+      # sphere) than n = last: the same steps at n = first compare the same state.
+      steps=$(steps_of settle "$last")
+      kb=$(peak_kb "${pin[@]}" "$build/bench/tilth-bench-settle" --n "$first" --steps "$steps" --threads 1)
+      line=$(tail -1 "$work/out")
+      echo "$(sed -E 's/.*loop_s=([^ ]+).*/\1/' <<< "$line") $(sed -E 's/.*coordination=([^ ]+).*/\1/' <<< "$line") $kb" >> "$work/same-settle"
+      echo "run $r/$repeats settle n=$first, $steps steps (those of n=$last) tilth 1 thread: loop $(sed -E 's/.*loop_s=([^ ]+).*/\1/' <<< "$line") s ($(date -u +%H:%M:%S))" >&2
+    fi
   done
 done
 emit() {  # file engine threads (b, n, N, steps from the caller)
@@ -101,6 +115,10 @@ for b in $benchmarks; do
     emit "$work/lig-$b-$n" LIGGGHTS 1
     for t in $threads; do emit "$work/til$t-$b-$n" tilth "$t"; done
   done
+  if [ "$b" = settle ] && [ -s "$work/same-settle" ]; then
+    n=$first; steps=$(steps_of settle "$last"); N=$((n*n*n))
+    emit "$work/same-settle" "tilth, steps of n=$last" 1
+  fi
 done
 echo
 echo "Ratios (medians of $repeats, particle-steps per second):"
@@ -111,9 +129,11 @@ for b in $benchmarks; do
         'BEGIN {printf "  %s n=%s: tilth %s thread(s) / LIGGGHTS 1 = %.2f\n", b, n, t, a/l}'
     done
   done
-  first=${sizes%% *}; last=${sizes##* }
   [ "$first" != "$last" ] && awk -v a="${rate[$b-$last-tilth-1]}" -v c="${rate[$b-$first-tilth-1]}" -v b="$b" -v f="$first" -v l="$last" \
     'BEGIN {printf "  %s: tilth 1 thread n=%s / n=%s = %.2f (linear cost: 1)\n", b, l, f, a/c}'
+  [ "$b" = settle ] && [ -s "$work/same-settle" ] &&
+    awk -v a="${rate[settle-$last-tilth-1]}" -v c="${rate[settle-$first-tilth, steps of n=$last-1]}" -v f="$first" -v l="$last" -v s="$(steps_of settle "$last")" \
+      'BEGIN {printf "  settle: tilth 1 thread n=%s / n=%s, both %s steps (the same state) = %.2f (linear cost: 1)\n", l, f, s, a/c}'
 done
 if [[ " $benchmarks " == *" dense "* ]]; then
   for n in $sizes; do
