@@ -12,14 +12,15 @@
 // kick of a step, the opening kick-drift of the next and the clearing of the forces are one
 // pass over the spheres. Threads (OpenMP, `simulation_settings::threads`): the spheres are
 // cut into index ranges ("chunks", several per thread, balanced by pair count), run by
-// core/chunk_schedule.hpp: each thread its own block of chunks, then what the others left, so
-// a slower core or a denser region does not hold the others up. A chunk evaluates the pairs
-// of its rows and the wall contacts of its spheres and adds into the sphere forces inside its
-// own range; the force on a partner outside it (a pair straddling a boundary) goes to a slot
-// of its own, and the pass over the spheres that follows adds each chunk's incoming slots, in
-// a fixed order, before it integrates. The chunks depend on the thread count and the number
-// of spheres alone, never on which thread ran which: no atomics on the contacts, and the same
-// result for the same thread count. One thread: one chunk, no slots.
+// core/chunk_schedule.hpp: two threads share a range of chunks from its two ends, then take
+// what other pairs left, so a slower core or a denser region does not hold the others up. A
+// chunk evaluates the pairs of its rows and the wall contacts of its spheres and adds into
+// the sphere forces inside its own range; the force on a partner outside it (a pair
+// straddling a boundary) goes to a slot of its own, and the pass over the spheres that
+// follows adds each chunk's incoming slots, in a fixed order, before it integrates. The
+// chunks depend on the thread count and the number of spheres alone, never on which thread
+// ran which: no atomics on the contacts, and the same result for the same thread count. One
+// thread: one chunk, no slots.
 #include <algorithm>
 #include <array>
 #include <bit>

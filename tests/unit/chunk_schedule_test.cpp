@@ -1,5 +1,5 @@
 // chunk_schedule runs every chunk exactly once, whatever the thread and chunk counts, also
-// when one chunk is far slower than the rest (so the others' blocks are taken from the back).
+// when one chunk is far slower than the rest (so the other thread takes the rest of the range).
 #include <doctest/doctest.h>
 
 #include <atomic>

@@ -1,15 +1,25 @@
 #pragma once
 // chunk_schedule: runs f(c) for every chunk c in [0, chunks) on `threads` OpenMP threads.
 //
-// The chunks are cut into one contiguous block per thread. Each thread runs its own block
-// from the front (so each thread keeps the spheres of the same index range, pass after pass,
-// in its cache), then takes the chunks left at the back of the others' blocks. A core that
-// runs slower than the others - a host that throttles one virtual CPU, an efficiency core, a
-// denser region - so costs the run a chunk's time, not half the step. Which thread runs a
-// chunk never changes what the chunk computes: results depend on the chunks alone.
+// The threads go in pairs, and each pair shares one contiguous range of the chunks: the even
+// thread takes chunks from its front, the odd one from its back, until they meet (an odd
+// thread count leaves the last thread a range of its own, taken from the front). Where they
+// meet follows the two cores' speeds, pass after pass, so each thread keeps the same spheres
+// in its cache from one pass to the next even when one core runs slower than the other - a
+// host that throttles a virtual CPU, an efficiency core, a denser region - and that core
+// costs the run at most a chunk's time, not half the step. A thread whose range is done then
+// takes chunks from the back of the other ranges. Which thread runs a chunk never changes
+// what the chunk computes: results depend on the chunks alone.
 //
-// A claim is one atomic compare-and-swap per chunk on the block's (front, back) word, not per
+// Why pairs sharing a range rather than a block per thread with stealing from the others'
+// backs: a stolen chunk's spheres sit in the other core's cache, and the next pass, run from
+// the blocks again, moves them back; measured, settle n = 20 on two threads (8 chunks of
+// 1000 spheres, a thread's block about its core's 1 MiB L2), the threads spent 1.3-1.45x the
+// one-thread time in their chunks with blocks.
+//
+// A claim is one atomic compare-and-swap per chunk on the range's (front, back) word, not per
 // contact; outside OpenMP builds, or with one thread, the chunks run in order.
+#include <algorithm>
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
@@ -23,16 +33,17 @@ namespace tilth {
 
 class chunk_schedule {
  public:
-  /// Block of thread t: chunks [chunks * t / threads, chunks * (t + 1) / threads).
+  /// Range of threads 2r and 2r + 1: chunks [chunks * 2r / threads, chunks * min(2r + 2, threads) / threads).
   template <class F>
   void run([[maybe_unused]] int threads, std::size_t chunks, F f) {
 #ifdef _OPENMP
     if (threads > 1 && chunks > 1) {
-      claims_.resize(static_cast<std::size_t>(threads));
-      const auto blocks = static_cast<std::size_t>(threads);
-      for (std::size_t t = 0; t < blocks; ++t)
-        claims_[t].range.store(pack(chunks * t / blocks, chunks * (t + 1) / blocks), std::memory_order_relaxed);
-      run_parallel(threads, claims_.data(), f);
+      const auto team = static_cast<std::size_t>(threads), ranges = (team + 1) / 2;
+      claims_.resize(ranges);
+      for (std::size_t r = 0; r < ranges; ++r)
+        claims_[r].range.store(pack(chunks * 2 * r / team, chunks * std::min(2 * r + 2, team) / team),
+                               std::memory_order_relaxed);
+      run_parallel(threads, claims_.data(), ranges, f);
       return;
     }
 #endif
@@ -40,7 +51,7 @@ class chunk_schedule {
   }
 
  private:
-  /// The untaken chunks [front, back) of one block; a cache line of its own.
+  /// The untaken chunks [front, back) of one range; a cache line of its own.
   struct alignas(64) claim {
     std::atomic<std::uint64_t> range{0};
     claim() = default;
@@ -52,15 +63,15 @@ class chunk_schedule {
     return static_cast<std::uint64_t>(front) << 32 | static_cast<std::uint64_t>(back);
   }
 
-  /// Takes the front chunk (own block) or the back chunk (another's) of `block`; false when none is left.
-  static bool take(claim& block, bool from_front, std::size_t& chunk) {
-    std::uint64_t seen = block.range.load(std::memory_order_relaxed);
+  /// Takes the front or the back chunk of `range`; false when none is left.
+  static bool take(claim& range, bool from_front, std::size_t& chunk) {
+    std::uint64_t seen = range.range.load(std::memory_order_relaxed);
     for (;;) {
       const std::uint64_t front = seen >> 32, back = seen & 0xffffffffULL;
       if (front >= back) return false;
       const std::uint64_t next = from_front ? pack(front + 1, back) : pack(front, back - 1);
       // Relaxed suffices: the chunk's data is published by the parallel region's closing barrier.
-      if (block.range.compare_exchange_weak(seen, next, std::memory_order_relaxed)) {
+      if (range.range.compare_exchange_weak(seen, next, std::memory_order_relaxed)) {
         chunk = from_front ? front : back - 1;
         return true;
       }
@@ -71,14 +82,18 @@ class chunk_schedule {
   // Not inlined: the region takes the address of what it shares, which would otherwise make
   // the caller's loops reload their values after every store (see simulation.hpp).
   template <class F>
-  [[gnu::noinline]] static void run_parallel(int threads, claim* claims, F f) {
+  [[gnu::noinline]] static void run_parallel(int threads, claim* claims, std::size_t ranges, F f) {
     _Pragma("omp parallel num_threads(threads)") {
       const int me = omp_get_thread_num(), team = omp_get_num_threads();
       std::size_t c = 0;
-      for (int t = me; t < threads; t += team)  // own blocks (more than one if OpenMP granted fewer threads)
-        while (take(claims[t], true, c)) f(c);
-      for (int k = 1; k < threads; ++k) {  // then what the others have left
-        claim& other = claims[(me + k) % threads];
+      // Its own end of its pair's range (more than one role if OpenMP granted fewer threads).
+      for (int t = me; t < threads; t += team) {
+        const bool even = t % 2 == 0;
+        while (take(claims[static_cast<std::size_t>(t) / 2], even, c)) f(c);
+      }
+      const std::size_t mine = static_cast<std::size_t>(me) / 2;
+      for (std::size_t k = 1; k < ranges; ++k) {  // then what the other pairs have left
+        claim& other = claims[(mine + k) % ranges];
         while (take(other, false, c)) f(c);
       }
     }
