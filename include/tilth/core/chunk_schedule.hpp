@@ -13,9 +13,9 @@
 //
 // Why pairs sharing a range rather than a block per thread with stealing from the others'
 // backs: a stolen chunk's spheres sit in the other core's cache, and the next pass, run from
-// the blocks again, moves them back; measured, settle n = 20 on two threads (8 chunks of
-// 1000 spheres, a thread's block about its core's 1 MiB L2), the threads spent 1.3-1.45x the
-// one-thread time in their chunks with blocks.
+// the blocks again, moves them back. Measured, settle n = 20 on two threads (8 chunks of
+// 1000 spheres, a thread's block about its core's 1 MiB L2): the threads spent 1.27-1.63x
+// the one-thread time in their chunks with blocks, 1.26-1.35x with pairs.
 //
 // A claim is one atomic compare-and-swap per chunk on the range's (front, back) word, not per
 // contact; outside OpenMP builds, or with one thread, the chunks run in order.
