@@ -1305,8 +1305,9 @@ class simulation {
   // spheres alone, and the threads OpenMP grants take the chunks as they come free. Results
   // depend on the chunks, not on which thread ran which.
 
-  /// Chunks per thread: enough that a core running slower hands over its block's last
-  /// chunks, few enough that the straddling entries (shares) stay a small part of the pairs.
+  /// Chunks per thread: enough that a core running slower leaves some of its share to the
+  /// other threads, few enough that the straddling entries (shares) stay a small part of the
+  /// pairs.
   /// Measured, dense n = 40 on two threads: 4 ran as fast as one chunk a thread on an even
   /// machine, 8 about 3 % slower; both faster than one a thread when a core was slowed.
   static constexpr std::size_t chunks_per_thread = 4, min_chunk_spheres = 256;
