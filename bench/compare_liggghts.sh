@@ -72,6 +72,16 @@ for b in $benchmarks; do for n in $sizes; do
 done; done
 first=${sizes%% *}; last=${sizes##* }
 : > "$work/same-settle"
+tilth_run() {  # results-file label benchmark n steps threads: one tilth run, its line appended
+  local one=() line loop coord kb
+  [ "$6" = 1 ] && one=("${pin[@]}")
+  kb=$(peak_kb "${one[@]}" "$build/bench/tilth-bench-$3" --n "$4" --steps "$5" --threads "$6")
+  line=$(tail -1 "$work/out")
+  loop=$(sed -E 's/.*loop_s=([^ ]+).*/\1/' <<< "$line")
+  coord=$(sed -E 's/.*coordination=([^ ]+).*/\1/' <<< "$line")
+  echo "$loop $coord $kb" >> "$1"
+  echo "run $r/$repeats $2: loop $loop s ($(date -u +%H:%M:%S))" >&2
+}
 for r in $(seq "$repeats"); do
   for b in $benchmarks; do
     for n in $sizes; do
@@ -82,23 +92,14 @@ for r in $(seq "$repeats"); do
       echo "$loop $coord $kb" >> "$work/lig-$b-$n"
       echo "run $r/$repeats $b n=$n LIGGGHTS 1 thread: loop $loop s ($(date -u +%H:%M:%S))" >&2
       for t in $threads; do
-        one=(); [ "$t" = 1 ] && one=("${pin[@]}")
-        kb=$(peak_kb "${one[@]}" "$build/bench/tilth-bench-$b" --n "$n" --steps "$steps" --threads "$t")
-        line=$(tail -1 "$work/out")
-        loop=$(sed -E 's/.*loop_s=([^ ]+).*/\1/' <<< "$line")
-        coord=$(sed -E 's/.*coordination=([^ ]+).*/\1/' <<< "$line")
-        echo "$loop $coord $kb" >> "$work/til$t-$b-$n"
-        echo "run $r/$repeats $b n=$n tilth $t thread(s): loop $loop s ($(date -u +%H:%M:%S))" >&2
+        tilth_run "$work/til$t-$b-$n" "$b n=$n tilth $t thread(s)" "$b" "$n" "$steps" "$t"
       done
     done
     if [ "$b" = settle ] && [ "$first" != "$last" ]; then
       # settle's sizes run different step counts, so n = first ends denser (more contacts per
       # sphere) than n = last: the same steps at n = first compare the same state.
       steps=$(steps_of settle "$last")
-      kb=$(peak_kb "${pin[@]}" "$build/bench/tilth-bench-settle" --n "$first" --steps "$steps" --threads 1)
-      line=$(tail -1 "$work/out")
-      echo "$(sed -E 's/.*loop_s=([^ ]+).*/\1/' <<< "$line") $(sed -E 's/.*coordination=([^ ]+).*/\1/' <<< "$line") $kb" >> "$work/same-settle"
-      echo "run $r/$repeats settle n=$first, $steps steps (those of n=$last) tilth 1 thread: loop $(sed -E 's/.*loop_s=([^ ]+).*/\1/' <<< "$line") s ($(date -u +%H:%M:%S))" >&2
+      tilth_run "$work/same-settle" "settle n=$first, $steps steps (those of n=$last) tilth 1 thread" settle "$first" "$steps" 1
     fi
   done
 done
