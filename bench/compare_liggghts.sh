@@ -12,9 +12,9 @@
 # Runs on more threads are never pinned.
 # --rest S idles S seconds before each timed run: on a VM whose host caps sustained CPU use
 # (this project's does, after minutes of load) the runs then start from the same state.
-# With two sizes of settle it also runs tilth at the smaller n for the larger n's steps, the
-# same physical state (benchmark.md gives the sizes different step counts, so the smaller
-# one ends with more contacts per sphere), and prints that linearity ratio as well.
+# With two sizes of settle it also runs both engines at the smaller n for the larger n's
+# steps, the same physical state (benchmark.md gives the sizes different step counts, so the
+# smaller one ends with more contacts per sphere), and prints that linearity ratio as well.
 # Installs Debian's liggghts if it is missing (as root). Needs the bench programs built
 # (scripts/build.sh release). Decks: ../shared/bench/{settle,dense}.lig beside the checkout,
 # or set LIGGGHTS_DECKS. LIGGGHTS runs one process (its threads are not comparable).
@@ -71,7 +71,15 @@ for b in $benchmarks; do for n in $sizes; do
   : > "$work/lig-$b-$n"; for t in $threads; do : > "$work/til$t-$b-$n"; done
 done; done
 first=${sizes%% *}; last=${sizes##* }
-: > "$work/same-settle"
+: > "$work/same-settle"; : > "$work/same-settle-lig"
+lig_run() {  # results-file label benchmark n steps: one LIGGGHTS run, its line appended
+  local loop coord kb
+  kb=$(peak_kb "${pin[@]}" liggghts -in "$decks/$3.lig" -var n "$4" -var steps "$5" -log none)
+  loop=$(grep "Loop time" "$work/out" | awk '{print $4}')
+  coord=$(awk -v s="$5" '$1==s && NF>=5 {print $4}' "$work/out" | tail -1)
+  echo "$loop $coord $kb" >> "$1"
+  echo "run $r/$repeats $2: loop $loop s ($(date -u +%H:%M:%S))" >&2
+}
 tilth_run() {  # results-file label benchmark n steps threads: one tilth run, its line appended
   local one=() line loop coord kb
   [ "$6" = 1 ] && one=("${pin[@]}")
@@ -86,11 +94,7 @@ for r in $(seq "$repeats"); do
   for b in $benchmarks; do
     for n in $sizes; do
       steps=$(steps_of $b $n)
-      kb=$(peak_kb "${pin[@]}" liggghts -in "$decks/$b.lig" -var n "$n" -var steps "$steps" -log none)
-      loop=$(grep "Loop time" "$work/out" | awk '{print $4}')
-      coord=$(awk -v s="$steps" '$1==s && NF>=5 {print $4}' "$work/out" | tail -1)
-      echo "$loop $coord $kb" >> "$work/lig-$b-$n"
-      echo "run $r/$repeats $b n=$n LIGGGHTS 1 thread: loop $loop s ($(date -u +%H:%M:%S))" >&2
+      lig_run "$work/lig-$b-$n" "$b n=$n LIGGGHTS 1 thread" "$b" "$n" "$steps"
       for t in $threads; do
         tilth_run "$work/til$t-$b-$n" "$b n=$n tilth $t thread(s)" "$b" "$n" "$steps" "$t"
       done
@@ -99,6 +103,7 @@ for r in $(seq "$repeats"); do
       # settle's sizes run different step counts, so n = first ends denser (more contacts per
       # sphere) than n = last: the same steps at n = first compare the same state.
       steps=$(steps_of settle "$last")
+      lig_run "$work/same-settle-lig" "settle n=$first, $steps steps (those of n=$last) LIGGGHTS 1 thread" settle "$first" "$steps"
       tilth_run "$work/same-settle" "settle n=$first, $steps steps (those of n=$last) tilth 1 thread" settle "$first" "$steps" 1
     fi
   done
@@ -118,6 +123,7 @@ for b in $benchmarks; do
   done
   if [ "$b" = settle ] && [ -s "$work/same-settle" ]; then
     n=$first; steps=$(steps_of settle "$last"); N=$((n*n*n))
+    emit "$work/same-settle-lig" "LIGGGHTS, steps of n=$last" 1
     emit "$work/same-settle" "tilth, steps of n=$last" 1
   fi
 done
@@ -130,11 +136,18 @@ for b in $benchmarks; do
         'BEGIN {printf "  %s n=%s: tilth %s thread(s) / LIGGGHTS 1 = %.2f\n", b, n, t, a/l}'
     done
   done
-  [ "$first" != "$last" ] && awk -v a="${rate[$b-$last-tilth-1]}" -v c="${rate[$b-$first-tilth-1]}" -v b="$b" -v f="$first" -v l="$last" \
-    'BEGIN {printf "  %s: tilth 1 thread n=%s / n=%s = %.2f (linear cost: 1)\n", b, l, f, a/c}'
-  [ "$b" = settle ] && [ -s "$work/same-settle" ] &&
-    awk -v a="${rate[settle-$last-tilth-1]}" -v c="${rate[settle-$first-tilth, steps of n=$last-1]}" -v f="$first" -v l="$last" -v s="$(steps_of settle "$last")" \
-      'BEGIN {printf "  settle: tilth 1 thread n=%s / n=%s, both %s steps (the same state) = %.2f (linear cost: 1)\n", l, f, s, a/c}'
+  if [ "$first" != "$last" ]; then
+    for e in tilth LIGGGHTS; do
+      awk -v a="${rate[$b-$last-$e-1]}" -v c="${rate[$b-$first-$e-1]}" -v b="$b" -v f="$first" -v l="$last" -v e="$e" \
+        'BEGIN {printf "  %s: %s 1 thread n=%s / n=%s = %.2f (linear cost: 1)\n", b, e, l, f, a/c}'
+    done
+    if [ "$b" = settle ] && [ -s "$work/same-settle" ]; then
+      for e in tilth LIGGGHTS; do
+        awk -v a="${rate[settle-$last-$e-1]}" -v c="${rate[settle-$first-$e, steps of n=$last-1]}" -v f="$first" -v l="$last" -v e="$e" -v s="$(steps_of settle "$last")" \
+          'BEGIN {printf "  settle: %s 1 thread n=%s / n=%s, both %s steps (the same state) = %.2f (linear cost: 1)\n", e, l, f, s, a/c}'
+      done
+    fi
+  fi
 done
 if [[ " $benchmarks " == *" dense "* ]]; then
   for n in $sizes; do
