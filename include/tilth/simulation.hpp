@@ -1007,6 +1007,11 @@ class simulation {
     const bool spin_axes = spin_axis_live();
     std::size_t contacts = 0;
     lane_batch batch;
+    if (!spin_axes)  // the law reads zeros there: set once, not per contact
+      for (std::size_t c = 0; c < lane_batch_size; ++c) {
+        batch.spin_axis_i.set(c, lane_vec3{});
+        batch.spin_axis_j.set(c, lane_vec3{});
+      }
     std::uint32_t i = begin, k = begin < end ? a.row_start[begin] : 0;
     while (i < end) {
       const std::size_t count = gather_touching(
@@ -1028,9 +1033,6 @@ class simulation {
             if (spin_axes) {
               batch.spin_axis_i.set(c, v.spin_axis[row]);
               batch.spin_axis_j.set(c, v.spin_axis[j]);
-            } else {
-              batch.spin_axis_i.set(c, lane_vec3{});
-              batch.spin_axis_j.set(c, lane_vec3{});
             }
             batch.moment_of_inertia_i[c] = v.moment_of_inertia[row];
             batch.moment_of_inertia_j[c] = v.moment_of_inertia[j];
