@@ -872,7 +872,7 @@ class simulation {
       }
       return false;
     }
-    a.touching[k] = touch::yes;
+    if (a.touching[k] != touch::yes) a.touching[k] = touch::yes;  // a load, not a store, per step of a lasting contact
     return true;
   }
 
@@ -1179,6 +1179,8 @@ class simulation {
     std::size_t contacts = 0;
     vec3 wall_force = vec3::Zero(), torque_sum = vec3::Zero();
     wall_lane_batch batch;
+    if (!spin_axes)  // the law reads zeros there: set once, not per contact
+      for (std::size_t k = 0; k < lane_batch_size; ++k) batch.spin_axis.set(k, lane_vec3{});
     for (std::size_t c = begin; c < end;) {
       std::size_t count = 0;
       for (; c < end && count < lane_batch_size; ++c) {
@@ -1199,7 +1201,6 @@ class simulation {
         batch.relative_velocity.set(count, vec3(view.velocity[i] - wall.velocity));
         batch.angular_velocity.set(count, view.angular_velocity[i]);
         if (spin_axes) batch.spin_axis.set(count, view.spin_axis[i]);
-        else batch.spin_axis.set(count, lane_vec3{});
         batch.moment_of_inertia[count] = view.moment_of_inertia[i];
         const typename wall_lane_batch::lane_history h = ContactLaw::to_lanes(history[c]);
         for (std::size_t v = 0; v < wall_lane_batch::history_vectors; ++v) batch.history[v].set(count, h[v]);
