@@ -9,7 +9,10 @@
 # --cpu C runs the one-thread runs of both engines on CPU C (taskset), so that they meet the
 # same core: after minutes of load this project's VM has run one virtual CPU 1.5x slower than
 # the other, and unpinned a run lands on either. --cpu none leaves them to the scheduler.
-# Runs on more threads are never pinned.
+# Runs on more threads are never pinned. With pinning on and a second CPU, dense also runs
+# tilth's one thread on that other CPU and prints the two-thread rate over the sum of the two
+# one-thread rates: two threads use both CPUs, and when the host slows one of them (it does,
+# for minutes) the two-thread / one-thread ratio measures the host as much as the code.
 # --rest S idles S seconds before each timed run: on a VM whose host caps sustained CPU use
 # (this project's does, after minutes of load) the runs then start from the same state.
 # With two sizes of settle it also runs both engines at the smaller n for the larger n's
@@ -42,11 +45,12 @@ if ! command -v liggghts > /dev/null; then
     echo "liggghts is not installed: apt-get install liggghts" >&2; exit 1
   fi
 fi
-pin=()
+pin=(); other=""
 if [ "$cpu" != none ]; then
   command -v taskset > /dev/null || { echo "--cpu $cpu needs taskset (util-linux); use --cpu none" >&2; exit 1; }
   taskset -c "$cpu" true 2> /dev/null || { echo "--cpu $cpu: no such CPU here (--cpu none to not pin)" >&2; exit 2; }
   pin=(taskset -c "$cpu")
+  for c in 0 1; do [ "$c" != "$cpu" ] && taskset -c "$c" true 2> /dev/null && { other=$c; break; }; done
 fi
 for b in $benchmarks; do
   case "$b" in settle|dense) ;; *) echo "unknown benchmark $b (settle, dense)" >&2; exit 2;; esac
@@ -80,9 +84,10 @@ lig_run() {  # results-file label benchmark n steps: one LIGGGHTS run, its line 
   echo "$loop $coord $kb" >> "$1"
   echo "run $r/$repeats $2: loop $loop s ($(date -u +%H:%M:%S))" >&2
 }
-tilth_run() {  # results-file label benchmark n steps threads: one tilth run, its line appended
+tilth_run() {  # results-file label benchmark n steps threads [cpu]: one tilth run, its line appended
   local one=() line loop coord kb
   [ "$6" = 1 ] && one=("${pin[@]}")
+  [ -n "${7:-}" ] && one=(taskset -c "$7")
   kb=$(peak_kb "${one[@]}" "$build/bench/tilth-bench-$3" --n "$4" --steps "$5" --threads "$6")
   line=$(tail -1 "$work/out")
   loop=$(sed -E 's/.*loop_s=([^ ]+).*/\1/' <<< "$line")
@@ -98,6 +103,9 @@ for r in $(seq "$repeats"); do
       for t in $threads; do
         tilth_run "$work/til$t-$b-$n" "$b n=$n tilth $t thread(s)" "$b" "$n" "$steps" "$t"
       done
+      if [ "$b" = dense ] && [ -n "$other" ] && [[ " $threads " == *" 1 "* ]]; then
+        tilth_run "$work/other-$b-$n" "$b n=$n tilth 1 thread on cpu $other" "$b" "$n" "$steps" 1 "$other"
+      fi
     done
     if [ "$b" = settle ] && [ "$first" != "$last" ]; then
       # settle's sizes run different step counts, so n = first ends denser (more contacts per
@@ -120,6 +128,7 @@ for b in $benchmarks; do
     steps=$(steps_of $b $n); N=$((n*n*n))
     emit "$work/lig-$b-$n" LIGGGHTS 1
     for t in $threads; do emit "$work/til$t-$b-$n" tilth "$t"; done
+    [ -s "$work/other-$b-$n" ] && emit "$work/other-$b-$n" "tilth, cpu $other" 1
   done
   if [ "$b" = settle ] && [ -s "$work/same-settle" ]; then
     n=$first; steps=$(steps_of settle "$last"); N=$((n*n*n))
@@ -154,6 +163,9 @@ if [[ " $benchmarks " == *" dense "* ]]; then
     set -- $threads
     [ $# -ge 2 ] && awk -v a="${rate[dense-$n-tilth-$2]}" -v c="${rate[dense-$n-tilth-$1]}" -v n="$n" -v t="$2" \
       'BEGIN {printf "  dense n=%s: tilth %s threads / 1 thread = %.2f\n", n, t, a/c}'
+    [ $# -ge 2 ] && [ "$2" = 2 ] && [ -n "${rate[dense-$n-tilth, cpu $other-1]:-}" ] &&
+      awk -v a="${rate[dense-$n-tilth-2]}" -v c="${rate[dense-$n-tilth-1]}" -v o="${rate[dense-$n-tilth, cpu $other-1]}" -v n="$n" -v p="$cpu" -v q="$other" \
+        'BEGIN {printf "  dense n=%s: tilth 2 threads / (1 thread on cpu %s + 1 thread on cpu %s) = %.2f (cpu %s / cpu %s = %.2f)\n", n, p, q, a/(c+o), q, p, o/c}'
   done
 fi
 exit 0
