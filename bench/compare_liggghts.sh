@@ -33,7 +33,7 @@ while [ $# -gt 0 ]; do
     --rest) rest="$2"; shift 2;;
     --cpu) cpu="$2"; shift 2;;
     --build) build="$2"; shift 2;;
-    -h|--help) sed -n '2,23p' "$0"; exit 0;;
+    -h|--help) awk 'NR > 1 && !/^#/ {exit} NR > 1' "$0"; exit 0;;
     *) echo "unknown option $1" >&2; exit 2;;
   esac
 done
