@@ -936,7 +936,8 @@ class simulation {
         z[c] = v[2];
       }
     };
-    components offset, relative_velocity, angular_velocity_i, angular_velocity_j, spin_axis_i, spin_axis_j;
+    components offset, relative_velocity, angular_velocity_i, angular_velocity_j;
+    components spin_axis_i{}, spin_axis_j{};  ///< zeros, unless the law reads them (the gather then sets them)
     alignas(64) double distance[lane_batch_size];
     alignas(64) double radius_i[lane_batch_size];
     alignas(64) double radius_j[lane_batch_size];
@@ -1007,11 +1008,6 @@ class simulation {
     const bool spin_axes = spin_axis_live();
     std::size_t contacts = 0;
     lane_batch batch;
-    if (!spin_axes)  // the law reads zeros there: set once, not per contact
-      for (std::size_t c = 0; c < lane_batch_size; ++c) {
-        batch.spin_axis_i.set(c, lane_vec3{});
-        batch.spin_axis_j.set(c, lane_vec3{});
-      }
     std::uint32_t i = begin, k = begin < end ? a.row_start[begin] : 0;
     while (i < end) {
       const std::size_t count = gather_touching(
@@ -1133,7 +1129,8 @@ class simulation {
     using lane_history = typename ContactLaw::lane_history_type;
     static constexpr std::size_t history_vectors = std::tuple_size_v<lane_history>;
     using components = typename lane_batch::components;
-    components relative_velocity, angular_velocity, spin_axis;
+    components relative_velocity, angular_velocity;
+    components spin_axis{};  ///< zeros, unless the law reads them (the gather then sets them)
     alignas(64) double overlap[lane_batch_size];
     alignas(64) double distance[lane_batch_size];
     alignas(64) double radius[lane_batch_size];
@@ -1179,8 +1176,6 @@ class simulation {
     std::size_t contacts = 0;
     vec3 wall_force = vec3::Zero(), torque_sum = vec3::Zero();
     wall_lane_batch batch;
-    if (!spin_axes)  // the law reads zeros there: set once, not per contact
-      for (std::size_t k = 0; k < lane_batch_size; ++k) batch.spin_axis.set(k, lane_vec3{});
     for (std::size_t c = begin; c < end;) {
       std::size_t count = 0;
       for (; c < end && count < lane_batch_size; ++c) {
