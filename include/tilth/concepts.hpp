@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "tilth/contact/law_traits.hpp"
 #include "tilth/contact/roles.hpp"
 #include "tilth/core/contact_kinematics.hpp"
 #include "tilth/core/particle_store.hpp"
@@ -19,23 +20,29 @@ namespace tilth {
 
 /// ContactLaw: turns the contact geometry the engine computes into forces and torques.
 ///
-/// Required, for a law `law` (const), k a contact_kinematics, pp the pair's pair_parameters,
-/// h a `history_type&`, r_i and r_j radii (r_j = +inf for a wall):
+/// Required, for a law `law` (const), k a contact_kinematics, pp the pair's constants (a
+/// law_pair_t<L>: L::pair_type, or pair_parameters when L declares none), h a `history_type&`,
+/// r_i and r_j radii (r_j = +inf for a wall):
 ///   typename L::history_type            per-contact state; value-initialised = a new contact
 ///   law(k, pp, h) -> contact_response   force on i, torques on i and j, normal force
 ///   law.interaction_range(pp, r_i, r_j) -> double   reach beyond touching (0 for Hertz, the
 ///                                       capture gap for JKR); the engine adds it to the list
+/// Required when L declares its own pair_type, optional otherwise (contact/law_traits.hpp):
+///   law.make_pair(const pair_parameters&) -> pair_type   its constants for a material pair
+///   law.contact_duration(pp, R*, m*, v) -> double        the elastic duration of a head-on
+///                                       impact at speed v (+inf if none), for the stable step;
+///                                       without it, the Hertz estimate on pp's E*
 /// Optional:
 ///   L::has_lanes, L::evaluate, lane_history_type, to_lanes/from_lanes   the vectorised pair loop
 ///   law.normal_stage(k, pp, h), law.finish(k, pp, n, h)                the staged pair loop
 ///   L::needs_spin_axis, law.reads_spin_axis()     the engine keeps w/|w| per sphere
 ///   law.leaves_rolling_moments()                  implicit rolling moments (an Integrator with
 ///                                                 resisted kicks applies them)
-///   law.normal().capture_speed(pp, r_i, r_j)      cohesion: enters the time-step estimate
+/// contact_model<Normal, Parts...> builds one from parts by role (contact/contact_model.hpp).
 template <class L>
 concept ContactLaw =
     std::default_initializable<typename L::history_type> &&
-    requires(const L& law, const contact_kinematics& k, const pair_parameters& pp, typename L::history_type& h,
+    requires(const L& law, const contact_kinematics& k, const law_pair_t<L>& pp, typename L::history_type& h,
              double r) {
       { law(k, pp, h) } -> std::same_as<contact_response>;
       { law.interaction_range(pp, r, r) } -> std::convertible_to<double>;

@@ -52,6 +52,7 @@
 #include "tilth/geometry/servo.hpp"
 #include "tilth/geometry/triangle_mesh.hpp"
 #include "tilth/geometry/wall_motion.hpp"
+#include "tilth/contact/law_traits.hpp"
 #include "tilth/integrate/time_step.hpp"
 #include "tilth/integrate/velocity_verlet.hpp"
 #include "tilth/material/material_table.hpp"
@@ -66,7 +67,8 @@ struct simulation_settings {
   vec3 gravity = vec3(0.0, 0.0, -9.81);       ///< m/s^2
   vec3 domain_lower = vec3::Constant(-1.0);   ///< spheres must stay inside this box (m)
   vec3 domain_upper = vec3::Constant(1.0);
-  /// Stable limit = min(rayleigh_fraction_limit * T_R, t_Hertz / hertz_steps_per_contact).
+  /// Stable limit = min(rayleigh_fraction_limit * T_R, t_contact / hertz_steps_per_contact), t_contact
+  /// the law's contact duration (Hertz: at the impact speed; contact/law_traits.hpp).
   double rayleigh_fraction_limit = 0.4;       ///< EDEM's upper guideline (docs/physics.md §6)
   double hertz_steps_per_contact = 10.0;      ///< EDEM advises >= 6, better 10
   bool allow_unstable_time_step = false;      ///< run even above the stable limit
@@ -95,18 +97,24 @@ struct never_stop {
 template <class ContactLaw, class BondModel = no_bonds, class Integrator = velocity_verlet,
           class NeighbourSearch = verlet_list<linked_cell>>
 class simulation {
+ public:
+  /// The per-pair constants the law reads (contact/law_traits.hpp): pair_parameters unless the
+  /// law declares its own pair_type.
+  using pair_type = law_pair_t<ContactLaw>;
+
+ private:
   // The policies' concepts (concepts.hpp lists their valid expressions); one assert per part,
   // so the message names what is missing.
   static_assert(requires { typename ContactLaw::history_type; },
                 "ContactLaw: needs a history_type, value-initialised for a new contact (concepts.hpp)");
-  static_assert(requires(const ContactLaw& law, const contact_kinematics& k, const pair_parameters& pp,
+  static_assert(requires(const ContactLaw& law, const contact_kinematics& k, const pair_type& pp,
                          typename ContactLaw::history_type& h) {
     { law(k, pp, h) } -> std::same_as<contact_response>;
-  }, "ContactLaw: needs a const operator()(contact_kinematics, pair_parameters, history_type&) "
+  }, "ContactLaw: needs a const operator()(contact_kinematics, pair_type, history_type&) "
      "-> contact_response");
-  static_assert(requires(const ContactLaw& law, const pair_parameters& pp) {
+  static_assert(requires(const ContactLaw& law, const pair_type& pp) {
     { law.interaction_range(pp, 1.0, 1.0) } -> std::convertible_to<double>;
-  }, "ContactLaw: needs interaction_range(pair_parameters, r_i, r_j) -> double (0 for contact-only laws)");
+  }, "ContactLaw: needs interaction_range(pair_type, r_i, r_j) -> double (0 for contact-only laws)");
   static_assert(::tilth::ContactLaw<ContactLaw>);
   static_assert(requires { Integrator::order; }, "Integrator: needs a static `order`");
   static_assert(requires(const motion_arrays& s) {
@@ -138,7 +146,7 @@ class simulation {
   /// operator()) the one-pass loop.
   static constexpr bool lane_law = requires { requires ContactLaw::has_lanes; };
   static constexpr bool staged_law =
-      requires(const ContactLaw& law, const contact_kinematics& k, const pair_parameters& pp, history_type& h,
+      requires(const ContactLaw& law, const contact_kinematics& k, const pair_type& pp, history_type& h,
                const normal_result& n) {
         { law.normal_stage(k, pp, h) } -> std::same_as<normal_result>;
         { law.finish(k, pp, n, h) } -> std::same_as<contact_response>;
@@ -162,7 +170,7 @@ class simulation {
         const bool both_rigid = materials_[static_cast<material_id>(a)].rigid() &&
                                 materials_[static_cast<material_id>(b)].rigid();
         if (!both_rigid)
-          pair_table_[a * n + b] = materials_.resolve(static_cast<material_id>(a), static_cast<material_id>(b));
+          pair_table_[a * n + b] = make_law_pair(law_, materials_.resolve(static_cast<material_id>(a), static_cast<material_id>(b)));
       }
   }
 
@@ -357,9 +365,12 @@ class simulation {
   [[nodiscard]] const NeighbourSearch& neighbour_search() const noexcept { return search_; }
   [[nodiscard]] const BondModel& bonds() const noexcept { return bonds_; }
   BondModel& bonds() noexcept { return bonds_; }
-  [[nodiscard]] const pair_parameters& pair(material_id a, material_id b) const {
+  /// The law's constants for the material pair (a, b).
+  [[nodiscard]] const pair_type& pair(material_id a, material_id b) const {
     return pair_table_.at(static_cast<std::size_t>(a) * materials_.size() + b);
   }
+  /// The material pair (a, b) as the material table resolves it (E*, G*, e, mu, ...).
+  [[nodiscard]] pair_parameters material_pair(material_id a, material_id b) const { return materials_.resolve(a, b); }
   /// Force the spheres exert on wall w in the last force evaluation (N).
   [[nodiscard]] const vec3& wall_force(std::size_t w) const { return wall_force_.at(w); }
   /// Its torque about the plane's point (N m).
@@ -402,29 +413,18 @@ class simulation {
       wall_speed = std::max(wall_speed, s.motion.translation_at(time_).norm() + std::abs(s.motion.rate_at(time_)) * s.extent);
     double stable = settings_.rayleigh_fraction_limit * rayleigh;
     const double impact_speed = std::max(2.0 * max_speed, max_speed + wall_speed);
-    // Cohesive laws (JKR) accelerate pairs by themselves: their capture speed adds to the impact.
-    constexpr bool cohesive = requires(const pair_parameters& pp) { law_.normal().capture_speed(pp, 1.0, 1.0); };
-    const auto capture = [&](const pair_parameters& pp, double radius, double mass) {
-      if constexpr (cohesive) return law_.normal().capture_speed(pp, radius, mass);
-      else return 0.0 * (radius + mass + pp.restitution);
-    };
-    if (impact_speed > 0.0 || cohesive) {
-      for (std::size_t i = 0; i < p.size(); ++i) {
-        const material_id mi = p.material[i];
-        // A pair of this sphere with its twin, and this sphere against each wall.
-        const pair_parameters& twin = pair(mi, mi);
-        const double twin_speed = impact_speed + capture(twin, 0.5 * p.radius[i], 0.5 * p.mass[i]);
-        double contact = twin_speed > 0.0 ? hertz_contact_time(0.5 * p.mass[i], 0.5 * p.radius[i], twin.effective_youngs_modulus, twin_speed)
-                                          : std::numeric_limits<double>::infinity();
-        const auto against_wall = [&](material_id wall_material) {
-          const pair_parameters& wp = pair(mi, wall_material);
-          const double speed = impact_speed + capture(wp, p.radius[i], p.mass[i]);
-          if (speed > 0.0) contact = std::min(contact, hertz_contact_time(p.mass[i], p.radius[i], wp.effective_youngs_modulus, speed));
-        };
-        for (const plane& w : walls_) against_wall(w.material);
-        for (const surface& s : surfaces_) against_wall(s.material);
-        stable = std::min(stable, contact / settings_.hertz_steps_per_contact);
-      }
+    // The law's own contact duration (contact/law_traits.hpp): Hertz's depends on the speed,
+    // a cohesive law adds the speed its pull gives, a linear spring's does not depend on it.
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const material_id mi = p.material[i];
+      // A pair of this sphere with its twin, and this sphere against each wall.
+      double contact = contact_duration_of(law_, pair(mi, mi), 0.5 * p.radius[i], 0.5 * p.mass[i], impact_speed);
+      const auto against_wall = [&](material_id wall_material) {
+        contact = std::min(contact, contact_duration_of(law_, pair(mi, wall_material), p.radius[i], p.mass[i], impact_speed));
+      };
+      for (const plane& w : walls_) against_wall(w.material);
+      for (const surface& s : surfaces_) against_wall(s.material);
+      stable = std::min(stable, contact / settings_.hertz_steps_per_contact);
     }
     // Bonds, once formed: their stiffest natural period over the bond model's steps per period.
     if constexpr (requires { bonds_.shortest_period(); bonds_.settings().min_steps_per_period; })
@@ -697,7 +697,7 @@ class simulation {
       s.torque = vec3::Zero();
       for (std::size_t k = 0; k < s.candidates.size(); ++k) {
         const std::uint32_t i = s.candidates[k];
-        const pair_parameters& pp = pair_table_[p.material[i] * materials_.size() + s.material];
+        const pair_type& pp = pair_table_[p.material[i] * materials_.size() + s.material];
         const double reach = p.radius[i] + law_.interaction_range(pp, p.radius[i], wall_radius);
         contacts_scratch_.clear();
         if (const auto* mesh = std::get_if<triangle_mesh>(&s.shape)) {
@@ -907,7 +907,7 @@ class simulation {
   struct pair_loop_arrays {
     sphere_arrays spheres;
     contact_arrays view;
-    const pair_parameters* table;
+    const pair_type* table;
     const std::uint32_t* row_start;
     const std::uint32_t* partner;
     const std::uint32_t* body;
@@ -1033,7 +1033,7 @@ class simulation {
   /// batch's arrays, through a local (a reference into the batch hides the access pattern from
   /// the vectoriser).
   template <class Components, std::size_t N, class Settings>
-  TILTH_INLINE static lane_response law_in_lane(const ContactLaw& law, lane_kinematics& k, const pair_parameters& pp,
+  TILTH_INLINE static lane_response law_in_lane(const ContactLaw& law, lane_kinematics& k, const pair_type& pp,
                                                 std::array<Components, N>& history_arrays, std::size_t c,
                                                 const Settings& settings) {
     typename ContactLaw::lane_history_type history;
@@ -1046,7 +1046,7 @@ class simulation {
   /// The law on contacts [0, count) of a batch, one contact per SIMD lane: no call, no branch
   /// that differs between contacts (the parts select), so the compiler vectorises the loop.
   TILTH_INLINE static void lane_evaluate(const ContactLaw& law, lane_batch& batch_ref, std::size_t count,
-                                         const pair_parameters* table, double dt) {
+                                         const pair_type* table, double dt) {
     lane_batch* __restrict batch = &batch_ref;
     auto settings = law.settings_for_lanes();
     opaque_to_optimiser(settings);  // else GCC folds the settings back into selects (see lane_vec3.hpp)
@@ -1158,7 +1158,7 @@ class simulation {
       for (std::size_t c = 0; c < count; ++c) {
         const staged_contact& s = batch[c];
         const std::uint32_t si = s.i, j = a.partner[s.k];
-        const pair_parameters& pp = a.table[static_cast<std::size_t>(a.spheres.material[si]) * a.materials + a.spheres.material[j]];
+        const pair_type& pp = a.table[static_cast<std::size_t>(a.spheres.material[si]) * a.materials + a.spheres.material[j]];
         const contact_kinematics kin = complete_pair_kinematics(a.view, si, j, s.geometry, a.dt);
         apply_pair(a, si, j, s.k, law.finish(kin, pp, s.normal_part, a.history[s.k]), begin, end);
         contacts += s.geometry.overlap > 0.0 ? 1 : 0;
@@ -1198,7 +1198,7 @@ class simulation {
 
   /// Whether a sphere of radius ri whose centre lies `distance` in front of a wall is in
   /// reach of it (behind the wall is out: a plane pushes only from its front).
-  TILTH_INLINE static bool wall_in_reach(const ContactLaw& law, const pair_parameters& pp, double ri, double distance) {
+  TILTH_INLINE static bool wall_in_reach(const ContactLaw& law, const pair_type& pp, double ri, double distance) {
     return distance > 0.0 && distance < ri + law.interaction_range(pp, ri, wall_radius);
   }
 
@@ -1224,7 +1224,7 @@ class simulation {
 
   /// The law on contacts [0, count) of a wall batch, one contact per SIMD lane (as lane_evaluate).
   TILTH_INLINE static void wall_lane_evaluate(const ContactLaw& law, wall_lane_batch& batch_ref, std::size_t count,
-                                              const lane_vec3 normal, const pair_parameters* table, double dt) {
+                                              const lane_vec3 normal, const pair_type* table, double dt) {
     wall_lane_batch* __restrict batch = &batch_ref;
     auto settings = law.settings_for_lanes();
     opaque_to_optimiser(settings);  // see lane_evaluate
@@ -1251,7 +1251,7 @@ class simulation {
     const lane_vec3 normal = to_lane(wall.normal);
     const std::uint32_t* const candidates = wall_candidates_[w].data();
     history_type* const history = wall_history_[w].data();
-    const pair_parameters* const table = pair_table_.data();
+    const pair_type* const table = pair_table_.data();
     const ContactLaw law = law_;
     const bool spin_axes = spin_axis_live();
     std::size_t contacts = 0;
@@ -1319,7 +1319,7 @@ class simulation {
     for (std::size_t c = begin; c < end; ++c) {
       const std::uint32_t i = candidates[c];
       const double distance = wall.signed_distance(position[i]);
-      const pair_parameters& pp = pair_table_[material[i] * materials + wall.material];
+      const pair_type& pp = pair_table_[material[i] * materials + wall.material];
       const double ri = radius[i];
       if (!wall_in_reach(law, pp, ri, distance)) {
         history[c] = history_type{};
@@ -1506,7 +1506,7 @@ class simulation {
   [[nodiscard]] double interaction_margin() const {
     // The widest reach of the law over the material pairs, for the neighbour search.
     double margin = 0.0;
-    for (const pair_parameters& pp : pair_table_)
+    for (const pair_type& pp : pair_table_)
       margin = std::max(margin, law_.interaction_range(pp, largest_radius_, largest_radius_));
     return margin;
   }
@@ -1700,7 +1700,7 @@ class simulation {
   ContactLaw law_;
   NeighbourSearch search_;
   BondModel bonds_;
-  std::vector<pair_parameters> pair_table_;  ///< materials x materials, row-major
+  std::vector<pair_type> pair_table_;  ///< materials x materials, row-major
 
   particle_store particles_;
   std::vector<plane> walls_;

@@ -7,10 +7,12 @@
 // LIGGGHTS' limitForce does (the restitution is then higher than the input, docs/physics.md §1.2).
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "tilth/contact/roles.hpp"
 #include "tilth/core/inline.hpp"
 #include "tilth/core/contact_kinematics.hpp"
+#include "tilth/integrate/time_step.hpp"
 #include "tilth/material/pair_parameters.hpp"
 
 namespace tilth {
@@ -26,6 +28,14 @@ struct hertz {
   /// (r_j = +inf for a wall): none for Hertz.
   [[nodiscard]] TILTH_INLINE double interaction_range(const pair_parameters&, double /*radius_i*/, double /*radius_j*/) const {
     return 0.0;
+  }
+
+  /// Elastic contact duration of a head-on impact at impact_speed (docs/physics.md §6), for
+  /// the stable time step; +inf at rest (Hertz pulls nothing together).
+  [[nodiscard]] double contact_duration(const pair_parameters& p, double effective_radius, double effective_mass,
+                                        double impact_speed) const {
+    if (!(impact_speed > 0.0)) return std::numeric_limits<double>::infinity();
+    return hertz_contact_time(effective_mass, effective_radius, p.effective_youngs_modulus, impact_speed);
   }
 
   TILTH_INLINE normal_result operator()(const contact_kinematics& k, const pair_parameters& p, history&) const {

@@ -30,6 +30,7 @@
 #include "tilth/contact/roles.hpp"
 #include "tilth/core/contact_kinematics.hpp"
 #include "tilth/core/inline.hpp"
+#include "tilth/integrate/time_step.hpp"
 #include "tilth/material/pair_parameters.hpp"
 
 namespace tilth {
@@ -82,6 +83,15 @@ struct jkr {
     const double width = a0 * a0 / (3.0 * effective_radius) - release_overlap(p, effective_radius);
     const double work = 3.0 * std::numbers::pi * p.surface_energy * effective_radius * width;
     return std::sqrt(2.0 * work / effective_mass);
+  }
+
+  /// Elastic contact duration for the stable time step: the Hertz estimate at the impact speed
+  /// plus the capture speed, since the adhesion accelerates the pair by itself.
+  [[nodiscard]] double contact_duration(const pair_parameters& p, double effective_radius, double effective_mass,
+                                        double impact_speed) const {
+    const double speed = impact_speed + capture_speed(p, effective_radius, effective_mass);
+    if (!(speed > 0.0)) return std::numeric_limits<double>::infinity();
+    return hertz_contact_time(effective_mass, effective_radius, p.effective_youngs_modulus, speed);
   }
 
   /// a(delta) on the stable branch; delta must be at or above the branch's turning point.
