@@ -31,8 +31,29 @@ if(TILTH_WITH_OPENMP)
   target_link_libraries(tilth INTERFACE OpenMP::OpenMP_CXX)
 endif()
 
-install(TARGETS tilth EXPORT tilthTargets)
+# Opt-in flags for the lane loops' speed in host projects: GCC if-converts (and so vectorises)
+# the contact laws' selects only without trapping math, and every sqrt carries an errno check
+# without -fno-math-errno (clang assumes both). Nothing in tilth reads errno or the floating-point
+# exception flags. Not part of tilth::tilth, since they change the host's own code too.
+add_library(tilth_vector_flags INTERFACE)
+add_library(tilth::vector_flags ALIAS tilth_vector_flags)
+set_target_properties(tilth_vector_flags PROPERTIES EXPORT_NAME vector_flags)
+target_compile_options(tilth_vector_flags INTERFACE $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno -fno-trapping-math>)
+
+# The study component: report writing (HTML), plotting (gnuplot, a child process), the
+# progress display and the study's calibration pipelines - what the example programs share.
+# It links tilth::tilth; tilth::tilth knows nothing of it.
+add_library(tilth_study INTERFACE)
+add_library(tilth::study ALIAS tilth_study)
+set_target_properties(tilth_study PROPERTIES EXPORT_NAME study)
+target_include_directories(tilth_study INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/study/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(tilth_study INTERFACE tilth)
+
+install(TARGETS tilth tilth_vector_flags tilth_study EXPORT tilthTargets)
 install(DIRECTORY include/tilth DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY study/include/tilth/study DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/tilth)
 install(EXPORT tilthTargets NAMESPACE tilth:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/tilth)
 configure_package_config_file(cmake/tilthConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/tilthConfig.cmake
@@ -48,11 +69,8 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/tilthConfig.cmake
 if(PROJECT_IS_TOP_LEVEL)
   add_library(tilth_project_flags INTERFACE)
   target_compile_options(tilth_project_flags INTERFACE -Wall -Wextra -Wpedantic)
-  # sqrt never sets errno here: without this every sqrt carries a compare and a cold libm call.
-  target_compile_options(tilth_project_flags INTERFACE -fno-math-errno)
-  # Lets GCC if-convert (and so vectorise) the selects of the contact laws' lane forms; clang
-  # assumes it by default. Nothing in tilth reads or traps floating-point exception flags.
-  target_compile_options(tilth_project_flags INTERFACE -fno-trapping-math)
+  # The flags hosts may opt into (tilth::vector_flags): this project's programs use them too.
+  target_link_libraries(tilth_project_flags INTERFACE tilth_vector_flags)
   set(TILTH_SANITIZE "" CACHE STRING "Sanitizers for tests and programs, e.g. address,undefined")
   if(TILTH_SANITIZE)
     target_compile_options(tilth_project_flags INTERFACE -fsanitize=${TILTH_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)

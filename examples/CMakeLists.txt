@@ -1,6 +1,6 @@
 function(tilth_program name source)
   add_executable(${name} ${source})
-  target_link_libraries(${name} PRIVATE tilth::tilth tilth_project_flags CLI11::CLI11 nlohmann_json::nlohmann_json)
+  target_link_libraries(${name} PRIVATE tilth::study tilth_project_flags CLI11::CLI11 nlohmann_json::nlohmann_json)
   install(TARGETS ${name})
 endfunction()
 

@@ -15,6 +15,7 @@ add_executable(tilth-tests
   unit/grow_packing_test.cpp
   unit/straw_calibration_test.cpp
   unit/chunk_schedule_test.cpp
+  unit/gnuplot_test.cpp
   validation/hertz_impact_test.cpp
   validation/rolling_friction_test.cpp
   validation/statics_test.cpp
@@ -30,7 +31,7 @@ add_executable(tilth-tests
   validation/straw_convergence_test.cpp
   validation/law_sweep_test.cpp
   validation/linear_law_test.cpp)
-target_link_libraries(tilth-tests PRIVATE tilth::tilth tilth_project_flags doctest::doctest)
+target_link_libraries(tilth-tests PRIVATE tilth::study tilth_project_flags doctest::doctest)
 target_include_directories(tilth-tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(tilth-tests PRIVATE TILTH_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 doctest_discover_tests(tilth-tests ADD_LABELS 1)
@@ -114,6 +115,9 @@ set_tests_properties(compile_fail.bond_strength_as_stiffness PROPERTIES LABELS u
 # (about 80 files).
 file(GLOB_RECURSE tilth_public_headers RELATIVE ${PROJECT_SOURCE_DIR}/include CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/include/tilth/*.hpp)
+file(GLOB_RECURSE tilth_study_headers RELATIVE ${PROJECT_SOURCE_DIR}/study/include CONFIGURE_DEPENDS
+     ${PROJECT_SOURCE_DIR}/study/include/tilth/*.hpp)
+list(APPEND tilth_public_headers ${tilth_study_headers})
 set(tilth_header_checks "")
 foreach(header IN LISTS tilth_public_headers)
   string(MAKE_C_IDENTIFIER "${header}" check_name)
@@ -122,7 +126,7 @@ foreach(header IN LISTS tilth_public_headers)
   list(APPEND tilth_header_checks ${check_source})
 endforeach()
 add_library(tilth-header-check OBJECT EXCLUDE_FROM_ALL ${tilth_header_checks})
-target_link_libraries(tilth-header-check PRIVATE tilth::tilth tilth_project_flags)
+target_link_libraries(tilth-header-check PRIVATE tilth::study tilth_project_flags)
 target_compile_options(tilth-header-check PRIVATE -O0)
 # Eigen precompiled, the third-party part of every file: the check is about tilth's own
 # includes, and parsing Eigen 80 times would double the suite's time.
@@ -131,6 +135,12 @@ cmake_host_system_information(RESULT tilth_build_cores QUERY NUMBER_OF_LOGICAL_C
 add_test(NAME headers.self_contained
          COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target tilth-header-check --parallel ${tilth_build_cores})
 set_tests_properties(headers.self_contained PROPERTIES LABELS unit)
+
+# tilth::tilth stays physics: none of its headers starts a process, writes HTML or includes
+# the study component (which holds those, tilth::study).
+add_test(NAME headers.physics_only
+         COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR}/include -P ${CMAKE_CURRENT_SOURCE_DIR}/programs/physics_only.cmake)
+set_tests_properties(headers.physics_only PROPERTIES LABELS unit)
 
 # A host project finds the installed package and builds against tilth::tilth.
 add_test(NAME consumer.find_package

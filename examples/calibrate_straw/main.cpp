@@ -18,15 +18,15 @@
 
 #include "tilth/doe/actual_coefficients.hpp"
 #include "tilth/io/atomic_file.hpp"
-#include "tilth/io/doe_plots.hpp"
-#include "tilth/io/gnuplot.hpp"
-#include "tilth/io/report.hpp"
-#include "tilth/straw/straw_calibration.hpp"
+#include "tilth/study/doe_plots.hpp"
+#include "tilth/study/gnuplot.hpp"
+#include "tilth/study/report.hpp"
+#include "tilth/study/straw_calibration.hpp"
 #include "tilth/straw/straw_compression.hpp"
 #include "study_tables.hpp"
 
 namespace fs = std::filesystem;
-using tilth::calibration_run;
+using tilth::study::calibration_run;
 
 namespace {
 
@@ -90,7 +90,7 @@ std::string p_text(const std::optional<double>& p) {
 
 nlohmann::ordered_json bonds_json(const tilth::straw_bond_parameters& b) {
   nlohmann::ordered_json j;
-  for (const auto& f : tilth::straw_bond_factors()) j[f.name] = b.*f.member;
+  for (const auto& f : tilth::study::straw_bond_factors()) j[f.name] = b.*f.member;
   return j;
 }
 
@@ -298,7 +298,7 @@ struct study_comparison {
   bool same_significant_set = false;
 };
 
-study_comparison compare_with_study(const tilth::screening_result& screening, double significance) {
+study_comparison compare_with_study(const tilth::study::screening_result& screening, double significance) {
   study_comparison c;
   const auto& y = screening.response;
   const auto& z = tilth::study::screening_loads;
@@ -338,7 +338,7 @@ study_comparison compare_with_study(const tilth::screening_result& screening, do
   return c;
 }
 
-void report_comparison(tilth::io::report& rep, const study_comparison& c, double significance, const fs::path& out) {
+void report_comparison(tilth::study::report& rep, const study_comparison& c, double significance, const fs::path& out) {
   rep.heading("Beside the study");
   rep.table({"run", "tilth (N)", "study (N)", "difference"}, c.runs, "Screening critical loads, run by run, beside the study's Table 3");
   write_csv(out / "screening_vs_study.csv", {"run", "tilth_N", "study_N", "difference"}, c.runs);
@@ -358,7 +358,7 @@ int main(int argc, char** argv) {
   std::string out_dir = "straw-calibration", fidelity_name = "default";
   int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   bool quiet = false, reproduce_screening = false;
-  tilth::straw_calibration_settings settings;
+  tilth::study::straw_calibration_settings settings;
   app.add_option("--out", out_dir, "output folder; runs kept there are reused, so a stopped calibration resumes (default straw-calibration)");
   app.add_option("--fidelity", fidelity_name, "quick (a 10 mm segment, a smoke test), default (the 15 x 30 mm segment), study (the study's time step 5e-7 s)")
       ->check(CLI::IsMember({"quick", "default", "study"}));
@@ -381,17 +381,17 @@ int main(int argc, char** argv) {
     fs::create_directories(out);
     runner run(fidelity, out, jobs, quiet);
     const auto clock_start = std::chrono::steady_clock::now();
-    const tilth::calibration_evaluator evaluate = [&](const std::vector<calibration_run>& runs) { return run(runs); };
+    const tilth::study::calibration_evaluator evaluate = [&](const std::vector<calibration_run>& runs) { return run(runs); };
 
     run.plan(reproduce_screening ? 20 : 20 + 6 + 17 + 1);
     run.stage("screening");
-    tilth::straw_calibration_result r;
-    r.screening = tilth::run_screening(settings, evaluate);
+    tilth::study::straw_calibration_result r;
+    r.screening = tilth::study::run_screening(settings, evaluate);
     const study_comparison versus = compare_with_study(r.screening, settings.significance);
     if (reproduce_screening) {
       run.finish_line();
       const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
-      tilth::io::report rep("The study's Plackett-Burman screening, reproduced");
+      tilth::study::report rep("The study's Plackett-Burman screening, reproduced");
       rep.paragraph("tilth-calibrate-straw --reproduce-screening, fidelity " + fidelity.summary + ". The 20 runs of the study's Table 3 at the "
                     "Table 2 levels; seed " + std::to_string(settings.seed) + "; " + std::to_string(run.simulated()) + " runs simulated, " +
                     std::to_string(run.reused()) + " reused; wall time " + fixed(wall, 0) + " s.");
@@ -399,7 +399,7 @@ int main(int argc, char** argv) {
       write_csv(out / "screening_anova.csv", anova_header(), anova_rows(r.screening.anova));
       rep.table(anova_header(), anova_rows(r.screening.anova), "tilth's screening ANOVA (linear model of the 12 factors)");
       rep.paragraph(fit_summary(r.screening.anova));
-      tilth::io::pareto_plot(r.screening.anova, out / "pareto.png", "Pareto chart of the screened effects (|t|)");
+      tilth::study::pareto_plot(r.screening.anova, out / "pareto.png", "Pareto chart of the screened effects (|t|)");
       rep.figure("pareto.png", "Pareto chart of the screening effects with the t limit");
       rep.write(out, "report");
       nlohmann::ordered_json j;
@@ -421,24 +421,24 @@ int main(int argc, char** argv) {
       return 0;
     }
     run.stage("steepest path");
-    r.path = tilth::run_path(settings, r.screening, evaluate);
+    r.path = tilth::study::run_path(settings, r.screening, evaluate);
     const int surface_runs = static_cast<int>(tilth::doe::box_behnken(std::max<int>(3, static_cast<int>(r.path.factors.size())), settings.centre_points).rows());
     run.plan(20 + static_cast<int>(r.path.points.size()) + surface_runs + 1);
     run.stage("Box-Behnken");
-    r.surface = tilth::run_surface(settings, r.screening, r.path, evaluate);
+    r.surface = tilth::study::run_surface(settings, r.screening, r.path, evaluate);
     run.stage("verification");
-    r.optimum = tilth::run_optimum(settings, r.surface, evaluate);
+    r.optimum = tilth::study::run_optimum(settings, r.surface, evaluate);
     run.finish_line();
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
 
-    const auto& factors = tilth::straw_bond_factors();
+    const auto& factors = tilth::study::straw_bond_factors();
     auto name_of = [&](int f) { return std::string(factors[static_cast<std::size_t>(f)].name); };
     std::string significant_names;
     for (int f : r.screening.significant) significant_names += (significant_names.empty() ? "" : ", ") + name_of(f);
     if (significant_names.empty()) significant_names = "none (the path uses the largest |t|: " + name_of(r.screening.ranking.front()) + ")";
 
     // ---- tables (CSV and report) ----
-    tilth::io::report rep("Straw bond calibration against the axial compression test");
+    tilth::study::report rep("Straw bond calibration against the axial compression test");
     rep.paragraph("tilth-calibrate-straw, fidelity " + fidelity.summary + ". Target critical load " + sci(settings.target, 5) +
                   " N (the study's experiment). Seed " + std::to_string(settings.seed) + ", " + std::to_string(jobs) + " jobs; " +
                   std::to_string(run.simulated()) + " runs simulated (" + fixed(run.simulated_seconds(), 0) + " s of simulation), " +
@@ -482,7 +482,7 @@ int main(int argc, char** argv) {
       rep.table(anova_header(), anova_rows(r.screening.anova), "Significance of the screened factors (cf. Table 4)");
       rep.paragraph(fit_summary(r.screening.anova) + " Significant at p < " + sci(settings.significance, 3) + ": " + significant_names +
                     " (the study found A3, B3, A1).");
-      tilth::io::pareto_plot(r.screening.anova, out / "pareto.png", "Pareto chart of the screened effects (|t|)");
+      tilth::study::pareto_plot(r.screening.anova, out / "pareto.png", "Pareto chart of the screened effects (|t|)");
       rep.figure("pareto.png", "Pareto chart of the screening effects with the t limit");
     }
     report_comparison(rep, versus, settings.significance, out);
@@ -540,7 +540,7 @@ int main(int argc, char** argv) {
       const tilth::doe::fitted_response fit{"critical load", r.surface.terms, r.surface.anova.coefficients};
       Eigen::VectorXd predicted(r.surface.response.size());
       for (Eigen::Index k = 0; k < predicted.size(); ++k) predicted[k] = fit.at(r.surface.design.row(k).transpose());
-      tilth::io::predicted_vs_actual_plot(r.surface.response, predicted, out / "predicted_vs_actual.png", "N");
+      tilth::study::predicted_vs_actual_plot(r.surface.response, predicted, out / "predicted_vs_actual.png", "N");
       rep.figure("predicted_vs_actual.png", "Box-Behnken: predicted against simulated critical load");
       // Contour maps: every interaction significant at the level, or the strongest when none is.
       const int k = static_cast<int>(r.surface.factors.size());
@@ -560,7 +560,7 @@ int main(int argc, char** argv) {
         const auto& la = r.surface.levels[static_cast<std::size_t>(a)];
         const auto& lb = r.surface.levels[static_cast<std::size_t>(b)];
         const std::string png = "contour_" + la.name + "_" + lb.name + ".png";
-        tilth::io::contour_plot(fit, r.optimum.coded, a, b, la.name, lb.name, {la.centre(), la.half_range()}, {lb.centre(), lb.half_range()}, out / png,
+        tilth::study::contour_plot(fit, r.optimum.coded, a, b, la.name, lb.name, {la.centre(), la.half_range()}, {lb.centre(), lb.half_range()}, out / png,
                                 "critical load (N): " + la.name + " x " + lb.name + ", others at the optimum", settings.target);
         rep.figure(png, "Contours of the fitted critical load over " + la.name + " and " + lb.name +
                             (none_significant ? " (no interaction significant; the strongest shown)" : " (significant interaction)") +
@@ -581,15 +581,15 @@ int main(int argc, char** argv) {
       script << "set datafile separator ','\nset xlabel 'plate displacement (mm)'\nset ylabel 'force (N)'\nset grid\nset key top left\n"
              << "set title 'Simulated force-displacement curves'\nplot ";
       for (const auto& x : r.screening.runs)
-        script << "'" << run.curve_path(x).string() << "' every ::1 using ($1*1000):2 with lines lw 1 lc rgb '#bbbbbb' "
+        script << tilth::study::gnuplot_string(run.curve_path(x).string()) << " every ::1 using ($1*1000):2 with lines lw 1 lc rgb '#bbbbbb' "
                << (&x == &r.screening.runs.front() ? "title 'screening runs'" : "notitle") << ", ";
       for (const auto& p : r.path.points)
-        script << "'" << run.curve_path(p.run).string() << "' every ::1 using ($1*1000):2 with lines lw 1.5 lc rgb '#1f78b4' "
+        script << tilth::study::gnuplot_string(run.curve_path(p.run).string()) << " every ::1 using ($1*1000):2 with lines lw 1.5 lc rgb '#1f78b4' "
                << (&p == &r.path.points.front() ? "title 'path steps'" : "notitle") << ", ";
       const calibration_run verification{"verification", 1, r.optimum.bonds, 0};
-      script << "'" << run.curve_path(verification).string() << "' every ::1 using ($1*1000):2 with lines lw 3 lc rgb '#e31a1c' title 'verification at the optimum', "
+      script << tilth::study::gnuplot_string(run.curve_path(verification).string()) << " every ::1 using ($1*1000):2 with lines lw 3 lc rgb '#e31a1c' title 'verification at the optimum', "
              << settings.target << " with lines dt 2 lc rgb 'black' title 'target'";
-      tilth::io::plot_png(out / "curves.png", script.str());
+      tilth::study::plot_png(out / "curves.png", script.str());
       rep.figure("curves.png", "Force-displacement curves: screening runs, steepest path, verification at the optimum");
     }
     rep.heading("Method");

@@ -11,7 +11,7 @@
 #include "tilth/contact/normal/hertz.hpp"
 #include "tilth/contact/normal/jkr.hpp"
 #include "tilth/io/atomic_file.hpp"
-#include "tilth/io/gnuplot.hpp"
+#include "tilth/study/gnuplot.hpp"
 #include "tilth/scenario/bond_rig.hpp"
 #include "tilth/scenario/contact_curve.hpp"
 
@@ -114,10 +114,10 @@ int main(int argc, char** argv) {
       }
       std::ostringstream script;
       script << "set datafile separator ','\nset key autotitle columnhead\nset xlabel 'overlap (m)'\nset ylabel 'normal force (N)'\n"
-             << "set grid\nset title '" << (bonded ? "bonded pair pulled apart" : law + " " + target) << "'\n"
-             << "plot '" << data << "' using 2:(strcol(4) eq \"approach\" ? $3 : 1/0) every ::1 with lines lw 2 title 'approach', "
+             << "set grid\nset title " << tilth::study::gnuplot_string((bonded ? "bonded pair pulled apart" : law + " " + target)) << "\n"
+             << "plot " << tilth::study::gnuplot_string(data) << " using 2:(strcol(4) eq \"approach\" ? $3 : 1/0) every ::1 with lines lw 2 title 'approach', "
              << "'' using 2:(strcol(4) eq \"retract\" ? $3 : 1/0) every ::1 with lines lw 2 dt 2 title 'retract'";
-      if (!tilth::io::plot_png(plot_path, script.str())) std::fprintf(stderr, "tilth-contact-curve: gnuplot not available, wrote %s.gp\n", plot_path.c_str());
+      if (!tilth::study::plot_png(plot_path, script.str())) std::fprintf(stderr, "tilth-contact-curve: gnuplot not available, wrote %s.gp\n", plot_path.c_str());
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "tilth-contact-curve: %s\n", e.what());

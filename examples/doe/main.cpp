@@ -23,8 +23,8 @@
 #include "tilth/doe/run_order.hpp"
 #include "tilth/doe/steepest_ascent.hpp"
 #include "tilth/io/csv_table.hpp"
-#include "tilth/io/doe_plots.hpp"
-#include "tilth/io/gnuplot.hpp"
+#include "tilth/study/doe_plots.hpp"
+#include "tilth/study/gnuplot.hpp"
 
 namespace {
 
@@ -207,7 +207,7 @@ void print_anova(const doe::anova_table& a, const std::string& response) {
 }
 
 void pareto_plot(const doe::anova_table& a, const std::string& png) {
-  if (!tilth::io::pareto_plot(a, png)) std::fprintf(stderr, "tilth-doe: gnuplot not available; wrote %s.gp and %s.dat\n", png.c_str(), png.c_str());
+  if (!tilth::study::pareto_plot(a, png)) std::fprintf(stderr, "tilth-doe: gnuplot not available; wrote %s.gp and %s.dat\n", png.c_str(), png.c_str());
 }
 
 // ---- subcommands ----

@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "tilth/io/atomic_file.hpp"
-#include "tilth/io/gnuplot.hpp"
-#include "tilth/io/progress_meter.hpp"
+#include "tilth/study/gnuplot.hpp"
+#include "tilth/study/progress_meter.hpp"
 #include "tilth/io/vtk_particles.hpp"
 #include "tilth/scenario/lattice_benchmark.hpp"
 
@@ -60,7 +60,7 @@ int main(int argc, char** argv) {
     };
     const bool until_rest = rest_energy > 0.0;
     const std::uint64_t limit = until_rest ? std::max(max_steps, steps) : steps;
-    tilth::io::progress_meter progress("settle", limit, !quiet);
+    tilth::study::progress_meter progress("settle", limit, !quiet);
     const auto start = std::chrono::steady_clock::now();
     const auto at_rest = [&](const auto& s) {
       return until_rest && s.step_count() >= steps && s.kinetic_energy() < rest_energy * static_cast<double>(n);
@@ -82,10 +82,10 @@ int main(int argc, char** argv) {
       for (const row& r : series) f << r.time << ',' << r.kinetic_energy << ',' << r.coordination << ',' << r.mean_height << ',' << r.wall_contacts << '\n';
     });
     tilth::io::write_vtk_particles(out / "final.vtp", sim.particles());
-    const bool plotted = tilth::io::plot_png(out / "settle.png",
+    const bool plotted = tilth::study::plot_png(out / "settle.png",
         "set datafile separator ','\nset key autotitle columnhead\nset xlabel 'time (s)'\n"
         "set ylabel 'kinetic energy (J)'\nset y2label 'coordination number'\nset y2tics\nset ytics nomirror\n"
-        "plot '" + (out / "settle_series.csv").string() + "' using 1:2 with lines lw 2, '' using 1:3 axes x1y2 with lines lw 2");
+        "plot " + tilth::study::gnuplot_string(out / "settle_series.csv") + " using 1:2 with lines lw 2, '' using 1:3 axes x1y2 with lines lw 2");
 
     std::printf("final coordination number: %.4f (sphere-sphere contacts %zu, wall contacts %zu)\n",
                 sim.coordination_number(), sim.contact_count(), sim.wall_contact_count());

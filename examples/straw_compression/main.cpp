@@ -11,8 +11,8 @@
 #include <sstream>
 
 #include "tilth/io/atomic_file.hpp"
-#include "tilth/io/gnuplot.hpp"
-#include "tilth/io/progress_meter.hpp"
+#include "tilth/study/gnuplot.hpp"
+#include "tilth/study/progress_meter.hpp"
 #include "tilth/io/vtk_particles.hpp"
 #include "tilth/straw/straw_compression.hpp"
 
@@ -160,7 +160,7 @@ int main(int argc, char** argv) {
 
   try {
     std::filesystem::create_directories(out_dir);
-    tilth::io::progress_meter meter("compression", 1000, !quiet);
+    tilth::study::progress_meter meter("compression", 1000, !quiet);
     s.progress = [&](double f) { meter.update(static_cast<std::uint64_t>(1000.0 * f)); };
     tilth::straw_compression_result r;
     nlohmann::ordered_json j;
@@ -208,7 +208,7 @@ int main(int argc, char** argv) {
     if (check_rate) {
       auto half = s;
       half.plate_speed *= 0.5;
-      tilth::io::progress_meter meter2("half speed", 1000, !quiet);
+      tilth::study::progress_meter meter2("half speed", 1000, !quiet);
       half.progress = [&](double f) { meter2.update(static_cast<std::uint64_t>(1000.0 * f)); };
       const auto h = tilth::run_straw_compression(half);
       meter2.update(1000);
@@ -230,18 +230,18 @@ int main(int argc, char** argv) {
            << " mm (" << r.breaks.size() << " bonds broke)'\n"
            << "set arrow from " << r.critical_displacement * 1e3 << ",graph 0 to " << r.critical_displacement * 1e3
            << ",graph 1 nohead dashtype 2 lc rgb '#777777'\n"
-           << "plot '" << (dir / "force_displacement.csv").string() << "' every ::1 using ($1*1000):2 with lines lw 2 lc rgb '#3b528b' title 'force'";
+           << "plot " << tilth::study::gnuplot_string((dir / "force_displacement.csv").string()) << " every ::1 using ($1*1000):2 with lines lw 2 lc rgb '#3b528b' title 'force'";
     static const std::array<std::pair<const char*, const char*>, 3> family_style{
         {{"skin_skin", "#fde725"}, {"skin_pulp", "#21918c"}, {"pulp_pulp", "#440154"}}};
     for (const auto& [name, colour] : family_style) {
       bool any = false;
       for (const auto& e : r.breaks) any = any || std::string(family_style[static_cast<std::size_t>(e.family)].first) == name;
       if (any)
-        script << ", '" << breaks << "' every ::1 using (strcol(4) eq '" << name << "' ? $2*1000 : 1/0):3 with points pt 7 ps 0.6 lc rgb '"
+        script << ", " << tilth::study::gnuplot_string(breaks) << " every ::1 using (strcol(4) eq " << tilth::study::gnuplot_string(name) << " ? $2*1000 : 1/0):3 with points pt 7 ps 0.6 lc rgb '"
                << colour << "' title '" << name << " bond broke'";
     }
     script << '\n';
-    tilth::io::plot_png(dir / "force_displacement.png", script.str());
+    tilth::study::plot_png(dir / "force_displacement.png", script.str());
     std::cout << j.dump(2) << '\n';
   } catch (const std::exception& e) {
     std::fprintf(stderr, "tilth-straw-compression: %s\n", e.what());

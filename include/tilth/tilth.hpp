@@ -3,8 +3,9 @@
 // neighbour searches, walls, clumps, factories and the unit-checked builders. For host files
 // and quick experiments only: the library's own headers and its tests include what they use,
 // one header per concept, and never this one. Not included here: the design-of-experiments
-// toolkit (tilth/doe/), the study's scenarios (tilth/straw/, tilth/scenario/) and the output
-// writers (tilth/io/), which a host includes by name.
+// toolkit (tilth/doe/), the scenarios (tilth/straw/, tilth/scenario/) and the output writers
+// (tilth/io/), which a host includes by name. Reports, plots and the study's pipelines are not
+// in tilth::tilth at all: they are the separate target tilth::study (tilth/study/).
 #include "tilth/bond/bond_table.hpp"
 #include "tilth/bond/no_bonds.hpp"
 #include "tilth/bond/parallel_bonds.hpp"

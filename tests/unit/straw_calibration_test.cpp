@@ -7,18 +7,18 @@
 #include <cmath>
 #include <set>
 
-#include "tilth/straw/straw_calibration.hpp"
+#include "tilth/study/straw_calibration.hpp"
 
 namespace {
 
 double coded(const tilth::straw_bond_parameters& p, int factor) {
-  const auto& f = tilth::straw_bond_factors()[static_cast<std::size_t>(factor)];
+  const auto& f = tilth::study::straw_bond_factors()[static_cast<std::size_t>(factor)];
   return (p.*f.member - 0.5 * (f.low + f.high)) / (0.5 * (f.high - f.low));
 }
 
 // Load = 100 + 12 A1 + 8 A3 + 6 B3 - 1.5 A1^2 + 0.8 A1 A3 (screening-coded), plus a specimen
 // scatter of +-0.2 N from the seed (a replicate's pure error).
-double analytic_load(const tilth::calibration_run& r) {
+double analytic_load(const tilth::study::calibration_run& r) {
   const double a1 = coded(r.bonds, 0), a3 = coded(r.bonds, 8), b3 = coded(r.bonds, 9);
   const double scatter = 0.4 * (static_cast<double>(r.seed % 1000) / 999.0 - 0.5);
   return 100.0 + 12.0 * a1 + 8.0 * a3 + 6.0 * b3 - 1.5 * a1 * a1 + 0.8 * a1 * a3 + scatter;
@@ -27,7 +27,7 @@ double analytic_load(const tilth::calibration_run& r) {
 struct counting_evaluator {
   int calls = 0, runs = 0;
   std::set<std::string> stages;
-  std::vector<double> operator()(const std::vector<tilth::calibration_run>& batch) {
+  std::vector<double> operator()(const std::vector<tilth::study::calibration_run>& batch) {
     ++calls;
     std::vector<double> y;
     for (const auto& r : batch) {
@@ -44,30 +44,30 @@ struct counting_evaluator {
 TEST_SUITE("unit") {
 
 TEST_CASE("straw calibration: Table 2 factors, centre and specimen seeds") {
-  const auto& f = tilth::straw_bond_factors();
+  const auto& f = tilth::study::straw_bond_factors();
   CHECK(std::string(f[0].name) == "A1");
   CHECK(std::string(f[11].name) == "D3");
   CHECK(f[8].low == 2.0e7);
   CHECK(f[8].high == 6.5e8);
-  const auto c = tilth::screening_centre();
+  const auto c = tilth::study::screening_centre();
   CHECK(c.A1 == doctest::Approx(6.0e9));
   CHECK(c.C2 == doctest::Approx(3.5e7));
   // Seeds: deterministic, distinct across stages and runs.
-  CHECK(tilth::specimen_seed(1, "surface", 3) == tilth::specimen_seed(1, "surface", 3));
+  CHECK(tilth::study::specimen_seed(1, "surface", 3) == tilth::study::specimen_seed(1, "surface", 3));
   std::set<std::uint64_t> seeds;
   for (const char* stage : {"screening", "path", "surface"})
-    for (int i = 0; i < 25; ++i) seeds.insert(tilth::specimen_seed(1, stage, i));
+    for (int i = 0; i < 25; ++i) seeds.insert(tilth::study::specimen_seed(1, stage, i));
   CHECK(seeds.size() == 75);
 }
 
 TEST_CASE("straw calibration: ascent finds the active factors, crosses the target and hits it") {
-  tilth::straw_calibration_settings s;  // target 115.6 N, above the centre's 100 N: ascent
+  tilth::study::straw_calibration_settings s;  // target 115.6 N, above the centre's 100 N: ascent
   // A strict level: the active effects have p ~ 1e-10, while the A1*A3 interaction's partial
   // aliases and the scatter reach p ~ 0.01 in a 20-run screening (a 5 % level would admit them).
   s.significance = 1e-4;
   counting_evaluator counter;
-  const tilth::calibration_evaluator evaluate = [&](const std::vector<tilth::calibration_run>& b) { return counter(b); };
-  const auto r = tilth::calibrate_straw(s, evaluate);
+  const tilth::study::calibration_evaluator evaluate = [&](const std::vector<tilth::study::calibration_run>& b) { return counter(b); };
+  const auto r = tilth::study::calibrate_straw(s, evaluate);
 
   // Screening: 20 runs; exactly A1, A3, B3 significant, A1 first (largest |t|).
   CHECK(r.screening.runs.size() == 20);
@@ -107,15 +107,15 @@ TEST_CASE("straw calibration: ascent finds the active factors, crosses the targe
 }
 
 TEST_CASE("straw calibration: descent below the centre, and padding when one factor matters") {
-  tilth::straw_calibration_settings s;
+  tilth::study::straw_calibration_settings s;
   s.target = 85.0;  // below the centre: descent
   s.significance = 1e-4;
-  const tilth::calibration_evaluator evaluate = [](const std::vector<tilth::calibration_run>& batch) {
+  const tilth::study::calibration_evaluator evaluate = [](const std::vector<tilth::study::calibration_run>& batch) {
     std::vector<double> y;
     for (const auto& r : batch) y.push_back(100.0 + 20.0 * coded(r.bonds, 0) + 0.3 * (static_cast<double>(r.seed % 7) / 6.0 - 0.5));
     return y;
   };
-  const auto r = tilth::calibrate_straw(s, evaluate);
+  const auto r = tilth::study::calibrate_straw(s, evaluate);
   REQUIRE(r.screening.significant == std::vector<int>{0});
   CHECK(r.path.descent);
   CHECK(r.path.crossed);
@@ -130,21 +130,21 @@ TEST_CASE("straw calibration: descent below the centre, and padding when one fac
 }
 
 TEST_CASE("straw calibration: bad settings and an unphysical path are errors naming the parameter") {
-  tilth::straw_calibration_settings s;
+  tilth::study::straw_calibration_settings s;
   s.centre_points = 1;
-  const tilth::calibration_evaluator flat = [](const std::vector<tilth::calibration_run>& b) { return std::vector<double>(b.size(), 50.0); };
-  CHECK_THROWS_WITH_AS(tilth::calibrate_straw(s, flat), doctest::Contains("centre points"), tilth::parameter_error);
+  const tilth::study::calibration_evaluator flat = [](const std::vector<tilth::study::calibration_run>& b) { return std::vector<double>(b.size(), 50.0); };
+  CHECK_THROWS_WITH_AS(tilth::study::calibrate_straw(s, flat), doctest::Contains("centre points"), tilth::parameter_error);
   s = {};
   // A load that never responds cannot be calibrated.
-  CHECK_THROWS_WITH_AS(tilth::calibrate_straw(s, flat), doctest::Contains("screening coefficients"), tilth::parameter_error);
+  CHECK_THROWS_WITH_AS(tilth::study::calibrate_straw(s, flat), doctest::Contains("screening coefficients"), tilth::parameter_error);
   // A target far below anything reachable: the descent drives A1 below zero and says so.
   s.target = 1.0;
-  const tilth::calibration_evaluator linear = [](const std::vector<tilth::calibration_run>& batch) {
+  const tilth::study::calibration_evaluator linear = [](const std::vector<tilth::study::calibration_run>& batch) {
     std::vector<double> y;
     for (const auto& r : batch) y.push_back(100.0 + 20.0 * coded(r.bonds, 0) + 1e-3 * static_cast<double>(r.seed % 5));
     return y;
   };
-  CHECK_THROWS_WITH_AS(tilth::calibrate_straw(s, linear), doctest::Contains("A1"), tilth::parameter_error);
+  CHECK_THROWS_WITH_AS(tilth::study::calibrate_straw(s, linear), doctest::Contains("A1"), tilth::parameter_error);
 }
 
 }  // TEST_SUITE

@@ -1,5 +1,11 @@
 cmake_minimum_required(VERSION 3.20)
 project(tilth_consumer LANGUAGES CXX)
 find_package(tilth 0.1 REQUIRED)
+foreach(target tilth::tilth tilth::vector_flags tilth::study)
+  if(NOT TARGET ${target})
+    message(FATAL_ERROR "find_package(tilth) gave no ${target}")
+  endif()
+endforeach()
 add_executable(consumer main.cpp)
-target_link_libraries(consumer PRIVATE tilth::tilth)
+# The physics library and the opt-in flags the lane loops want; not the study component.
+target_link_libraries(consumer PRIVATE tilth::tilth tilth::vector_flags)

@@ -1,7 +1,12 @@
-// A host project: one sphere dropped on a plane through the installed headers.
+// A host project: one sphere dropped on a plane through the installed headers, the whole
+// public API of tilth::tilth included (the umbrella header).
 #include <cstdio>
-#include <tilth/contact/hertz_mindlin.hpp>
-#include <tilth/simulation.hpp>
+#include <tilth/tilth.hpp>
+
+// tilth::tilth is physics: nothing in it starts a process or writes reports.
+#if defined(_SPAWN_H)
+#error "tilth::tilth pulled in process control (spawn.h)"
+#endif
 
 int main() {
   tilth::material_table materials;

@@ -15,9 +15,9 @@
 #include "tilth/doe/anova.hpp"
 #include "tilth/doe/optimize.hpp"
 #include "tilth/io/atomic_file.hpp"
-#include "tilth/io/gnuplot.hpp"
+#include "tilth/study/gnuplot.hpp"
 
-namespace tilth::io {
+namespace tilth::study {
 
 inline bool pareto_plot(const doe::anova_table& a, const std::filesystem::path& png, const std::string& title = "Pareto chart of effects (|t|)") {
   std::vector<const doe::anova_row*> rows;
@@ -26,18 +26,18 @@ inline bool pareto_plot(const doe::anova_table& a, const std::filesystem::path& 
                    [](auto* x, auto* y) { return std::abs(x->t_value.value_or(0)) > std::abs(y->t_value.value_or(0)); });
   std::filesystem::path data = png;
   data += ".dat";
-  write_file_atomically(data, [&](std::ostream& out) {
+  io::write_file_atomically(data, [&](std::ostream& out) {
     out << "# term |t| sign\n";
     for (std::size_t i = 0; i < rows.size(); ++i)
       out << i << " \"" << rows[i]->source << "\" " << std::abs(rows[i]->t_value.value_or(0)) << ' ' << (rows[i]->t_value.value_or(0) >= 0 ? 1 : 0) << '\n';
   });
   std::ostringstream script;
-  script << "set title '" << title << "'\nset ylabel '|t value|'\nset style fill solid 0.7\nset boxwidth 0.7\n"
+  script << "set title " << gnuplot_string(title) << "\nset ylabel '|t value|'\nset style fill solid 0.7\nset boxwidth 0.7\n"
          << "set xtics rotate by -45\nset key top center\nset yrange [0:*]\n";
   if (a.t_limit)
     script << "set arrow from graph 0, first " << *a.t_limit << " to graph 1, first " << *a.t_limit << " nohead dt 2 lw 2 front\n"
            << "set label 't limit " << *a.t_limit << "' at graph 0.98, first " << *a.t_limit << " right offset 0,0.7 front\n";
-  script << "plot '" << data.string() << "' using 1:($4==1?$3:1/0):xtic(2) with boxes lc rgb '#d95f02' title 'positive', "
+  script << "plot " << gnuplot_string(data.string()) << " using 1:($4==1?$3:1/0):xtic(2) with boxes lc rgb '#d95f02' title 'positive', "
          << "'' using 1:($4==0?$3:1/0):xtic(2) with boxes lc rgb '#1b9e77' title 'negative'";
   return plot_png(png, script.str());
 }
@@ -47,7 +47,7 @@ inline bool predicted_vs_actual_plot(const Eigen::VectorXd& actual, const Eigen:
                                      const std::string& unit) {
   std::filesystem::path data = png;
   data += ".dat";
-  write_file_atomically(data, [&](std::ostream& out) {
+  io::write_file_atomically(data, [&](std::ostream& out) {
     out.precision(10);
     out << "# actual predicted\n";
     for (Eigen::Index i = 0; i < actual.size(); ++i) out << actual[i] << ' ' << predicted[i] << '\n';
@@ -57,7 +57,7 @@ inline bool predicted_vs_actual_plot(const Eigen::VectorXd& actual, const Eigen:
   std::ostringstream script;
   script << "set title 'Predicted vs actual'\nset xlabel 'actual (" << unit << ")'\nset ylabel 'predicted (" << unit << ")'\nset grid\nset key top left\n"
          << "set xrange [" << lo - pad << ':' << hi + pad << "]\nset yrange [" << lo - pad << ':' << hi + pad << "]\n"
-         << "plot x with lines dt 2 lc rgb '#888888' title 'equality', '" << data.string() << "' using 1:2 with points pt 7 ps 1.4 lc rgb '#1b9e77' title 'runs'";
+         << "plot x with lines dt 2 lc rgb '#888888' title 'equality', " << gnuplot_string(data.string()) << " using 1:2 with points pt 7 ps 1.4 lc rgb '#1b9e77' title 'runs'";
   return plot_png(png, script.str());
 }
 
@@ -69,7 +69,7 @@ inline bool contour_plot(const doe::fitted_response& fit, const Eigen::VectorXd&
   std::filesystem::path data = png;
   data += ".dat";
   const int n = 41;
-  write_file_atomically(data, [&](std::ostream& out) {
+  io::write_file_atomically(data, [&](std::ostream& out) {
     out.precision(10);
     for (int i = 0; i < n; ++i) {
       for (int j = 0; j < n; ++j) {
@@ -82,17 +82,17 @@ inline bool contour_plot(const doe::fitted_response& fit, const Eigen::VectorXd&
     }
   });
   std::ostringstream script;
-  script << "set autoscale fix\nset title '" << title << "'\nset xlabel '" << name_a << "'\nset ylabel '" << name_b << "'\nset view map\nset pm3d map\n"
+  script << "set autoscale fix\nset title " << gnuplot_string(title) << "\nset xlabel " << gnuplot_string(name_a) << "\nset ylabel " << gnuplot_string(name_b) << "\nset view map\nset pm3d map\n"
          << "set contour base\nset cntrparam levels 10\nset cntrlabel onecolor\nset palette rgb 33,13,10\nset key off\n"
-         << "splot '" << data.string() << "' using 1:2:3 with pm3d, '' using 1:2:3 with lines nosurface lc rgb 'black'";
+         << "splot " << gnuplot_string(data.string()) << " using 1:2:3 with pm3d, '' using 1:2:3 with lines nosurface lc rgb 'black'";
   if (std::isfinite(target_level)) {
     // The target contour, drawn in white over the map.
     script.str("");
-    script << "set autoscale fix\nset title '" << title << "'\nset xlabel '" << name_a << "'\nset ylabel '" << name_b << "'\nset view map\n"
+    script << "set autoscale fix\nset title " << gnuplot_string(title) << "\nset xlabel " << gnuplot_string(name_a) << "\nset ylabel " << gnuplot_string(name_b) << "\nset view map\n"
            << "set contour base\nset cntrparam levels discrete " << target_level << "\nset palette rgb 33,13,10\nset key bottom right\n"
-           << "set pm3d map\nsplot '" << data.string() << "' using 1:2:3 with pm3d notitle, '' using 1:2:3 with lines nosurface lw 3 lc rgb 'white' title 'target load'";
+           << "set pm3d map\nsplot " << gnuplot_string(data.string()) << " using 1:2:3 with pm3d notitle, '' using 1:2:3 with lines nosurface lw 3 lc rgb 'white' title 'target load'";
   }
   return plot_png(png, script.str());
 }
 
-}  // namespace tilth::io
+}  // namespace tilth::study

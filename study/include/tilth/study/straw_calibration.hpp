@@ -37,7 +37,7 @@
 #include "tilth/doe/response_surface_designs.hpp"
 #include "tilth/straw/straw_segment.hpp"
 
-namespace tilth {
+namespace tilth::study {
 
 struct straw_bond_factor {
   const char* name;      ///< A1 ... D3, as the study
@@ -383,4 +383,4 @@ inline straw_calibration_result calibrate_straw(const straw_calibration_settings
   return r;
 }
 
-}  // namespace tilth
+}  // namespace tilth::study

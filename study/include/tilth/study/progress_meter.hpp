@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <string>
 
-namespace tilth::io {
+namespace tilth::study {
 
 class progress_meter {
  public:
@@ -44,4 +44,4 @@ class progress_meter {
   clock::time_point start_, last_;
 };
 
-}  // namespace tilth::io
+}  // namespace tilth::study

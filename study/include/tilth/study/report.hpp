@@ -10,7 +10,7 @@
 
 #include "tilth/io/atomic_file.hpp"
 
-namespace tilth::io {
+namespace tilth::study {
 
 inline std::string base64(const std::string& bytes) {
   static constexpr char alphabet[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
@@ -47,8 +47,8 @@ class report {
   void figure(const std::string& png, const std::string& caption) { blocks_.push_back({kind::figure, caption, {}, png, 0}); }
 
   void write(const std::filesystem::path& folder, const std::string& stem) const {
-    write_file_atomically(folder / (stem + ".md"), [&](std::ostream& out) { markdown(out, folder); });
-    write_file_atomically(folder / (stem + ".html"), [&](std::ostream& out) { html(out, folder); });
+    io::write_file_atomically(folder / (stem + ".md"), [&](std::ostream& out) { markdown(out, folder); });
+    io::write_file_atomically(folder / (stem + ".html"), [&](std::ostream& out) { html(out, folder); });
   }
 
  private:
@@ -141,4 +141,4 @@ class report {
   std::vector<block> blocks_;
 };
 
-}  // namespace tilth::io
+}  // namespace tilth::study

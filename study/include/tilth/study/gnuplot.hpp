@@ -1,0 +1,87 @@
+#pragma once
+// Plots through gnuplot when it is installed; returns false (and plots nothing) otherwise.
+// gnuplot is started without a shell (posix_spawnp, the script as its one argument), and every
+// path a script names goes through gnuplot_string(), so no file name can break out of its
+// quotes (a path with a quote in it used to end the shell's and gnuplot's strings early).
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <string_view>
+
+#include "tilth/io/atomic_file.hpp"
+
+extern char** environ;
+
+namespace tilth::study {
+
+/// s as a gnuplot single-quoted string: gnuplot reads '' inside one as a quote, and nothing
+/// else in it is special.
+inline std::string gnuplot_string(std::string_view s) {
+  std::string quoted = "'";
+  for (const char c : s) {
+    if (c == '\'') quoted += '\'';
+    quoted += c;
+  }
+  return quoted + "'";
+}
+inline std::string gnuplot_string(const std::filesystem::path& p) { return gnuplot_string(std::string_view(p.native())); }
+inline std::string gnuplot_string(const char* s) { return gnuplot_string(std::string_view(s)); }
+inline std::string gnuplot_string(const std::string& s) { return gnuplot_string(std::string_view(s)); }
+
+/// Whether an executable `gnuplot` is on the PATH (looked up directly, without a shell).
+inline bool gnuplot_available() {
+  const char* path = std::getenv("PATH");
+  if (path == nullptr) return false;
+  std::istringstream dirs{std::string(path)};
+  for (std::string dir; std::getline(dirs, dir, ':');) {
+    if (dir.empty()) continue;
+    const std::filesystem::path candidate = std::filesystem::path(dir) / "gnuplot";
+    if (::access(candidate.c_str(), X_OK) == 0) return true;
+  }
+  return false;
+}
+
+/// Runs `gnuplot script` and waits (its stderr to /dev/null); true when it exits with status 0.
+inline bool run_gnuplot(const std::filesystem::path& script) {
+  std::string program = "gnuplot", argument = script.native();
+  char* argv[] = {program.data(), argument.data(), nullptr};
+  posix_spawn_file_actions_t actions;
+  if (::posix_spawn_file_actions_init(&actions) != 0) return false;
+  ::posix_spawn_file_actions_addopen(&actions, 2, "/dev/null", O_WRONLY, 0);
+  pid_t child = 0;
+  const int spawned = ::posix_spawnp(&child, "gnuplot", &actions, nullptr, argv, environ);
+  ::posix_spawn_file_actions_destroy(&actions);
+  if (spawned != 0) return false;
+  int status = 0;
+  while (::waitpid(child, &status, 0) < 0) {
+    if (errno != EINTR) return false;
+  }
+  return WIFEXITED(status) && WEXITSTATUS(status) == 0;
+}
+
+/// Runs a gnuplot script (kept beside the PNG as `<png>.gp` so users can re-run or edit it).
+/// The PNG is drawn to a temporary and renamed, like every output file.
+inline bool plot_png(const std::filesystem::path& png, const std::string& script_body) {
+  std::filesystem::path script = png;
+  script += ".gp";
+  std::filesystem::path partial = png;
+  partial += ".partial";
+  io::write_file_atomically(script, [&](std::ostream& out) {
+    out << "set terminal pngcairo size 900,600 noenhanced\nset output " << gnuplot_string(partial) << '\n'
+        << script_body << '\n';
+  });
+  if (!gnuplot_available() || !run_gnuplot(script)) return false;
+  std::error_code error;
+  std::filesystem::rename(partial, png, error);
+  return !error;
+}
+
+}  // namespace tilth::study

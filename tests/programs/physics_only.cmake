@@ -1,0 +1,18 @@
+# Fails when a header under ROOT (tilth::tilth's include root) starts processes, writes HTML or
+# includes the study component.
+file(GLOB_RECURSE headers ${ROOT}/tilth/*.hpp)
+list(LENGTH headers count)
+if(count LESS 50)
+  message(FATAL_ERROR "only ${count} headers under ${ROOT}: wrong root?")
+endif()
+set(found "")
+foreach(header IN LISTS headers)
+  file(STRINGS ${header} lines REGEX "(std::system|popen|posix_spawn|fork\\(|exec[lv]p?\\(|<spawn\\.h>|<html|<!DOCTYPE|#include [<\"]tilth/study/)")
+  if(lines)
+    list(APPEND found "${header}: ${lines}")
+  endif()
+endforeach()
+if(found)
+  message(FATAL_ERROR "tilth::tilth headers with process calls, HTML or study includes:\n${found}")
+endif()
+message(STATUS "${count} tilth::tilth headers: no process calls, no HTML, no study includes")
