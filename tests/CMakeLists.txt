@@ -30,7 +30,8 @@ add_executable(tilth-tests
   validation/straw_test.cpp
   validation/straw_convergence_test.cpp
   validation/law_sweep_test.cpp
-  validation/linear_law_test.cpp)
+  validation/linear_law_test.cpp
+  validation/surface_sort_test.cpp)
 target_link_libraries(tilth-tests PRIVATE tilth::study tilth_project_flags doctest::doctest)
 target_include_directories(tilth-tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(tilth-tests PRIVATE TILTH_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")

@@ -47,9 +47,16 @@
 #include "tilth/core/inline.hpp"
 #include "tilth/core/parameter_checks.hpp"
 #include "tilth/core/particle_store.hpp"
+#include "tilth/engine/pair_pass.hpp"
+#include "tilth/engine/plane_wall_pass.hpp"
+#include "tilth/engine/settings.hpp"
+#include "tilth/engine/spatial_order.hpp"
+#include "tilth/engine/sphere_pass.hpp"
+#include "tilth/engine/surface_set.hpp"
 #include "tilth/geometry/cylinder_wall.hpp"
 #include "tilth/geometry/plane.hpp"
 #include "tilth/geometry/servo.hpp"
+#include "tilth/geometry/surface.hpp"
 #include "tilth/geometry/triangle_mesh.hpp"
 #include "tilth/geometry/wall_motion.hpp"
 #include "tilth/contact/law_traits.hpp"
@@ -61,38 +68,6 @@
 #include "tilth/neighbour/verlet_list.hpp"
 
 namespace tilth {
-
-struct simulation_settings {
-  double time_step = 0.0;                     ///< s, fixed
-  vec3 gravity = vec3(0.0, 0.0, -9.81);       ///< m/s^2
-  vec3 domain_lower = vec3::Constant(-1.0);   ///< spheres must stay inside this box (m)
-  vec3 domain_upper = vec3::Constant(1.0);
-  /// Stable limit = min(rayleigh_fraction_limit * T_R, t_contact / hertz_steps_per_contact), t_contact
-  /// the law's contact duration (Hertz: at the impact speed; contact/law_traits.hpp).
-  double rayleigh_fraction_limit = 0.4;       ///< EDEM's upper guideline (docs/physics.md §6)
-  double hertz_steps_per_contact = 10.0;      ///< EDEM advises >= 6, better 10
-  bool allow_unstable_time_step = false;      ///< run even above the stable limit
-  /// Runaway check: a sphere moving more than this fraction of the smallest radius in one
-  /// step means the integration has lost the contact dynamics.
-  double runaway_displacement_fraction = 0.5;
-  /// Threads for the force and integration loops (OpenMP builds; 1 otherwise). Results are
-  /// reproducible for a given thread count.
-  int threads = 1;
-  /// Reorder the spheres along a space-filling (Morton) curve of cells every this many
-  /// neighbour-list builds, so that neighbours are near in memory (0 = never). Reordering
-  /// changes sphere indices; `particle_store::id` stays. History follows the spheres.
-  unsigned spatial_sort_interval = 0;
-};
-
-/// Observer that does nothing; stop condition that never stops.
-struct null_observer {
-  template <class S>
-  void operator()(const S&) const noexcept {}
-};
-struct never_stop {
-  template <class S>
-  bool operator()(const S&) const noexcept { return false; }
-};
 
 template <class ContactLaw, class BondModel = no_bonds, class Integrator = velocity_verlet,
           class NeighbourSearch = verlet_list<linked_cell>>
@@ -141,16 +116,9 @@ class simulation {
   using contact_law_type = ContactLaw;
   using history_type = typename ContactLaw::history_type;
   static constexpr bool spin_axis_needed = requires { requires ContactLaw::needs_spin_axis; };
-  /// Laws with a lane form (contact_model of parts that all have one) get the vectorised pair
-  /// loop; other laws in two stages (contact_model does) the staged pair loop; others (only
-  /// operator()) the one-pass loop.
-  static constexpr bool lane_law = requires { requires ContactLaw::has_lanes; };
-  static constexpr bool staged_law =
-      requires(const ContactLaw& law, const contact_kinematics& k, const pair_type& pp, history_type& h,
-               const normal_result& n) {
-        { law.normal_stage(k, pp, h) } -> std::same_as<normal_result>;
-        { law.finish(k, pp, n, h) } -> std::same_as<contact_response>;
-      };
+  /// The pair loop this law gets (engine/pair_pass.hpp): lane, staged or one pass.
+  static constexpr bool lane_law = engine::pair_pass<ContactLaw>::lane_law;
+  static constexpr bool staged_law = engine::pair_pass<ContactLaw>::staged_law;
 
   simulation(material_table materials, simulation_settings settings, ContactLaw law = {},
              NeighbourSearch search = {}, BondModel bonds = {})
@@ -163,6 +131,7 @@ class simulation {
     static_assert(::tilth::BondModel<BondModel, simulation>,
                   "BondModel: needs add_forces(simulation&), called after the contact forces (concepts.hpp)");
     if (materials_.size() == 0) throw parameter_error("material count", 0.0, "[1, 65535]");
+    surfaces_ = engine::surface_set<ContactLaw>(settings_.domain_lower, settings_.domain_upper);
     const std::size_t n = materials_.size();
     pair_table_.resize(n * n);
     for (std::size_t a = 0; a < n; ++a)
@@ -266,20 +235,27 @@ class simulation {
   /// A triangle-mesh wall, optionally moving; returns its surface index.
   std::size_t add_mesh(triangle_mesh mesh, material_id material, wall_motion motion = {}) {
     require_material(material, "mesh.material");
-    return add_surface(std::move(mesh), material, std::move(motion));
+    const std::size_t index = surfaces_.add(std::move(mesh), material, std::move(motion));
+    time_step_checked_ = false;
+    return index;
   }
   /// An analytic cylinder wall, optionally moving; returns its surface index.
   std::size_t add_cylinder(const cylinder_wall& c, material_id material, wall_motion motion = {}) {
     require_material(material, "cylinder.material");
     c.validate();
-    return add_surface(c, material, std::move(motion));
+    const std::size_t index = surfaces_.add(c, material, std::move(motion));
+    time_step_checked_ = false;
+    return index;
   }
   [[nodiscard]] std::size_t surface_count() const noexcept { return surfaces_.size(); }
   /// Force the spheres exert on surface s, and its torque about the surface's axis point (N, N m).
   [[nodiscard]] const vec3& surface_force(std::size_t s) const { return surfaces_.at(s).force; }
   [[nodiscard]] const vec3& surface_torque(std::size_t s) const { return surfaces_.at(s).torque; }
-  [[nodiscard]] const triangle_mesh* surface_mesh(std::size_t s) const { return std::get_if<triangle_mesh>(&surfaces_.at(s).shape); }
-  [[nodiscard]] const cylinder_wall* surface_cylinder(std::size_t s) const { return std::get_if<cylinder_wall>(&surfaces_.at(s).shape); }
+  /// Surface s's shape if it is a Shape (triangle_mesh, cylinder_wall), else null.
+  template <Surface Shape>
+  [[nodiscard]] const Shape* surface_shape_of(std::size_t s) const { return surfaces_.template shape<Shape>(s); }
+  [[nodiscard]] const triangle_mesh* surface_mesh(std::size_t s) const { return surface_shape_of<triangle_mesh>(s); }
+  [[nodiscard]] const cylinder_wall* surface_cylinder(std::size_t s) const { return surface_shape_of<cylinder_wall>(s); }
 
   // ---- running ------------------------------------------------------------------------
 
@@ -409,7 +385,7 @@ class simulation {
     for (const plane& w : walls_) wall_speed = std::max(wall_speed, w.velocity.norm());
     for (std::size_t w = 0; w < servos_.size(); ++w)
       if (servos_[w]) wall_speed = std::max(wall_speed, servos_[w]->max_speed);
-    for (const surface& s : surfaces_)
+    for (const auto& s : surfaces_)
       wall_speed = std::max(wall_speed, s.motion.translation_at(time_).norm() + std::abs(s.motion.rate_at(time_)) * s.extent);
     double stable = settings_.rayleigh_fraction_limit * rayleigh;
     const double impact_speed = std::max(2.0 * max_speed, max_speed + wall_speed);
@@ -423,7 +399,7 @@ class simulation {
         contact = std::min(contact, contact_duration_of(law_, pair(mi, wall_material), p.radius[i], p.mass[i], impact_speed));
       };
       for (const plane& w : walls_) against_wall(w.material);
-      for (const surface& s : surfaces_) against_wall(s.material);
+      for (const auto& s : surfaces_) against_wall(s.material);
       stable = std::min(stable, contact / settings_.hertz_steps_per_contact);
     }
     // Bonds, once formed: their stiffest natural period over the bond model's steps per period.
@@ -435,25 +411,17 @@ class simulation {
  private:
   // ---- forces -------------------------------------------------------------------------
 
+  using pair_pass_type = engine::pair_pass<ContactLaw>;
+  using sphere_arrays = engine::sphere_arrays;
+  using touch = engine::touch;
+  using partner_share = engine::partner_share;
+  using share_target = engine::share_target;
+  using pair_loop_arrays = typename pair_pass_type::pair_loop_arrays;
+  using lane_batch = typename pair_pass_type::lane_batch;
+
   struct contact_tally {
     std::size_t pairs = 0, walls = 0;
   };
-  // An enum, not uint8_t: a store through a character type may alias anything and would
-  // force every pointer of the pair loop to be reloaded.
-  enum class touch : std::uint8_t { no, yes };
-  /// What a pair puts on its partner when the partner lies outside the chunk of the pair's
-  /// row (force subtracted, torque added): kept until the partner's chunk adds it.
-  struct partner_share {
-    vec3 force, torque;
-    double rolling_moment;
-  };
-  /// A list entry that straddles chunks: the partner, and the entry (its touching flag says
-  /// whether the pair loop wrote the entry's slot this step). Its slot has the same index in
-  /// share_values_ as it has in the plan.
-  struct share_target {
-    std::uint32_t sphere, entry;
-  };
-
   // ---- the passes over the spheres ----------------------------------------------------
 
   /// What integrate_bodies reports of the clump members.
@@ -463,9 +431,7 @@ class simulation {
   /// The larger of two, keeping a NaN (std::max would drop it).
   TILTH_INLINE static double larger_of(double x, double y) { return (y > x || y != y) ? y : x; }
 
-  /// What one pass does: open a step (kick, drift, spin axes, cleared forces), close one
-  /// (kick), or close one and open the next.
-  enum class pass_kind { open, close, close_open };
+  using pass_kind = engine::pass_kind;
 
   /// Whether the law leaves rolling moments to the integrator (implicit type A rolling
   /// friction): the engine then sums them per sphere (particle_store::rolling_moment) and the
@@ -530,8 +496,8 @@ class simulation {
     const touch* const touching = pair_touching_.data();
     return largest_over_chunks([=](std::size_t c, std::size_t begin, std::size_t end) {
       if (shares)
-        add_shares(force, torque, rolling_moment, plan + plan_start[c], plan + plan_start[c + 1], values + plan_start[c], touching);
-      return sphere_range<Kind, Bodies, Spin, Resisted>(motion, force, torque, rolling_moment, spin_axis, body, begin, end, g, dt);
+        engine::add_shares(force, torque, rolling_moment, plan + plan_start[c], plan + plan_start[c + 1], values + plan_start[c], touching);
+      return engine::sphere_pass<Integrator>::template range<Kind, Bodies, Spin, Resisted>(motion, force, torque, rolling_moment, spin_axis, body, begin, end, g, dt);
     });
   }
 
@@ -546,52 +512,6 @@ class simulation {
     double m = 0.0;
     for (const double v : chunk_largest_) m = larger_of(m, v);
     return m;
-  }
-
-  /// The pass over spheres [begin, end). Clump members are skipped (integrate_bodies moves
-  /// them). The maximum keeps a NaN, so a diverging sphere cannot hide.
-  template <pass_kind Kind, bool Bodies, bool Spin, bool Resisted>
-  static double sphere_range(const motion_arrays s, vec3* const force, vec3* const torque, double* const rolling_moment,
-                             vec3* const spin_axis,
-                                  const std::uint32_t* const body, const std::size_t begin, const std::size_t end,
-                                  const vec3 g, const double dt) {
-    constexpr bool leapfrog = requires { Integrator::kick_drift_after_kick(s, std::size_t{}, g, dt); };
-    // The largest squared speed, kept as bits: for non-negative doubles the bit patterns order
-    // as the values do and every NaN lies above +inf, so an integer max keeps a NaN without a
-    // compare-and-branch chain from one sphere to the next.
-    std::uint64_t largest_bits = 0;
-    for (std::size_t i = begin; i < end; ++i) {
-      if (Bodies && body[i] != no_body) continue;
-      if constexpr (Resisted) {
-        if constexpr (Kind == pass_kind::close_open && leapfrog) {
-          Integrator::kick_drift_after_kick_resisted(s, i, g, dt);
-        } else {
-          if constexpr (Kind != pass_kind::open) Integrator::kick_resisted(s, i, g, dt);
-          if constexpr (Kind != pass_kind::close) Integrator::kick_drift_resisted(s, i, g, dt);
-        }
-      } else if constexpr (Kind == pass_kind::close_open && leapfrog) {
-        Integrator::kick_drift_after_kick(s, i, g, dt);  // both half kicks at once
-      } else {
-        if constexpr (Kind != pass_kind::open) Integrator::kick(s, i, g, dt);
-        if constexpr (Kind != pass_kind::close) Integrator::kick_drift(s, i, g, dt);
-      }
-      const vec3& v = s.velocity[i];
-      largest_bits = std::max(largest_bits, std::bit_cast<std::uint64_t>(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]));
-      if constexpr (Kind != pass_kind::close) {
-        if constexpr (Spin) {
-          const vec3& w = s.angular_velocity[i];
-          const double spin_squared = w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
-          const double inverse = spin_squared > 0.0 ? 1.0 / std::sqrt(spin_squared) : 0.0;
-          for (int c = 0; c < 3; ++c) spin_axis[i][c] = w[c] * inverse;
-        }
-        for (int c = 0; c < 3; ++c) {
-          force[i][c] = 0.0;
-          torque[i][c] = 0.0;
-        }
-        if constexpr (Resisted) rolling_moment[i] = 0.0;
-      }
-    }
-    return std::bit_cast<double>(largest_bits);
   }
 
   /// Adds one drift of the fastest free sphere to the displacement bound (a NaN stays).
@@ -617,134 +537,6 @@ class simulation {
     return exact;
   }
 
-  // ---- surfaces: meshes and cylinders ------------------------------------------------------
-  // Serial (they are few and their contacts fewer); candidates are the spheres near the
-  // surface's bounding box, refreshed at every neighbour rebuild and when the surface has moved
-  // half the skin. Each candidate keeps up to four contact histories keyed by mesh feature; a
-  // contact that moves to a neighbouring feature with the same normal keeps its history.
-  template <class Shape>
-  std::size_t add_surface(Shape shape, material_id material, wall_motion motion) {
-    surface s;
-    s.shape = std::move(shape);
-    s.material = material;
-    s.motion = std::move(motion);
-    if (s.motion.moves() && std::abs(s.motion.axis.norm() - 1.0) > 1e-9)
-      throw parameter_error("wall motion axis length", s.motion.axis.norm(), "1 (a unit vector)");
-    const auto [lo, hi] = surface_bounds(s);
-    s.extent = std::max((lo - s.motion.axis_point).norm(), (hi - s.motion.axis_point).norm());
-    if (!std::isfinite(s.extent)) s.extent = (settings_.domain_upper - settings_.domain_lower).norm();
-    surfaces_.push_back(std::move(s));
-    time_step_checked_ = false;
-    return surfaces_.size() - 1;
-  }
-
-  struct surface_slot {
-    std::uint32_t feature = std::numeric_limits<std::uint32_t>::max();  ///< none
-    vec3 normal = vec3::Zero();
-    history_type history{};
-    bool used = false;
-  };
-  struct surface {
-    std::variant<triangle_mesh, cylinder_wall> shape;
-    material_id material = 0;
-    wall_motion motion;
-    vec3 force = vec3::Zero(), torque = vec3::Zero();
-    double extent = 0.0;  ///< largest distance of the surface from the axis point
-    double moved = std::numeric_limits<double>::infinity();  ///< since the candidates were made
-    std::vector<std::uint32_t> candidates;
-    std::vector<std::array<surface_slot, 4>> slots;
-  };
-
-  [[nodiscard]] std::pair<vec3, vec3> surface_bounds(const surface& s) const {
-    if (const auto* mesh = std::get_if<triangle_mesh>(&s.shape)) return mesh->bounds();
-    const auto& c = std::get<cylinder_wall>(s.shape);
-    if (std::isinf(c.length)) return {settings_.domain_lower, settings_.domain_upper};
-    const vec3 end = c.base + c.length * c.axis, r = vec3::Constant(c.radius);
-    return {c.base.cwiseMin(end) - r, c.base.cwiseMax(end) + r};
-  }
-
-  void refresh_surface_candidates(surface& s) {
-    const particle_store& p = particles_;
-    const double skin = search_.skin();
-    const auto [lo, hi] = surface_bounds(s);
-    std::vector<std::uint32_t> fresh;
-    for (std::size_t i = 0; i < p.size(); ++i) {
-      const double reach = p.radius[i] + law_.interaction_range(pair_table_[p.material[i] * materials_.size() + s.material], p.radius[i], wall_radius) + skin;
-      if ((p.position[i].array() >= lo.array() - reach).all() && (p.position[i].array() <= hi.array() + reach).all())
-        fresh.push_back(static_cast<std::uint32_t>(i));
-    }
-    // Carry the slots of spheres that stay candidates (both lists sorted by index).
-    std::vector<std::array<surface_slot, 4>> slots(fresh.size());
-    std::size_t old = 0;
-    for (std::size_t k = 0; k < fresh.size(); ++k) {
-      while (old < s.candidates.size() && s.candidates[old] < fresh[k]) ++old;
-      if (old < s.candidates.size() && s.candidates[old] == fresh[k]) slots[k] = s.slots[old];
-    }
-    s.candidates.swap(fresh);
-    s.slots.swap(slots);
-    s.moved = 0.0;
-  }
-
-  void surface_forces(bool rebuilt) {
-    particle_store& p = particles_;
-    const double dt = settings_.time_step;
-    const double mid = time_ + 0.5 * dt;
-    for (surface& s : surfaces_) {
-      if (rebuilt || s.moved > 0.5 * search_.skin() || s.candidates.empty() != p.empty()) refresh_surface_candidates(s);
-      const vec3 v = s.motion.translation_at(mid);
-      const vec3 w = s.motion.rate_at(mid) * s.motion.axis;
-      s.force = vec3::Zero();
-      s.torque = vec3::Zero();
-      for (std::size_t k = 0; k < s.candidates.size(); ++k) {
-        const std::uint32_t i = s.candidates[k];
-        const pair_type& pp = pair_table_[p.material[i] * materials_.size() + s.material];
-        const double reach = p.radius[i] + law_.interaction_range(pp, p.radius[i], wall_radius);
-        contacts_scratch_.clear();
-        if (const auto* mesh = std::get_if<triangle_mesh>(&s.shape)) {
-          mesh->contacts(p.position[i], reach, contacts_scratch_);
-        } else {
-          double gap = 0.0;
-          vec3 n;
-          if (std::get<cylinder_wall>(s.shape).distance(p.position[i], gap, n) && gap < reach && gap > 0.0)
-            contacts_scratch_.push_back({p.position[i] - gap * n, n, gap, 0u, mesh_region::face});
-        }
-        auto& slots = s.slots[k];
-        for (auto& slot : slots) slot.used = false;
-        for (const mesh_contact& c : contacts_scratch_) {
-          surface_slot* slot = nullptr;
-          for (auto& candidate : slots)
-            if (!candidate.used && candidate.feature == c.feature) slot = &candidate;
-          for (auto& candidate : slots)
-            if (!slot && !candidate.used && candidate.feature != std::numeric_limits<std::uint32_t>::max() && candidate.normal.dot(c.normal) > 0.9999)
-              slot = &candidate;
-          for (auto& candidate : slots)
-            if (!slot && !candidate.used) {
-              slot = &candidate;
-              slot->history = history_type{};
-            }
-          if (!slot) continue;  // more than four contacts with one surface: ignored
-          slot->used = true;
-          slot->feature = c.feature;
-          slot->normal = c.normal;
-          const vec3 surface_velocity = v + w.cross(vec3(c.point - s.motion.axis_point));
-          const contact_kinematics kin = make_wall_kinematics(p, i, c.normal, p.radius[i] - c.distance, surface_velocity, dt);
-          const contact_response r = law_(kin, pp, slot->history);
-          p.force[i] += r.force_on_i;
-          p.torque[i] += r.torque_on_i;
-          if (rolling_moments_live()) p.rolling_moment[i] += r.rolling_moment_i;
-          s.force -= r.force_on_i;
-          s.torque -= (c.point - s.motion.axis_point).cross(r.force_on_i);
-          wall_contacts_ += kin.overlap > 0.0 ? 1 : 0;
-        }
-        for (auto& slot : slots)
-          if (!slot.used) {
-            slot.feature = std::numeric_limits<std::uint32_t>::max();
-            slot.history = history_type{};
-          }
-      }
-    }
-  }
-
   void clear_force(std::size_t i) {
     particles_.force[i] = vec3::Zero();
     particles_.torque[i] = vec3::Zero();
@@ -762,20 +554,7 @@ class simulation {
       }
       wall.point += dt * wall.velocity;
     }
-    for (surface& s : surfaces_) {
-      if (!s.motion.moves()) continue;
-      const vec3 v = s.motion.translation_at(mid);
-      const double angle = s.motion.rate_at(mid) * dt;
-      const Eigen::Matrix3d turn = Eigen::AngleAxisd(angle, s.motion.axis).toRotationMatrix();
-      if (auto* mesh = std::get_if<triangle_mesh>(&s.shape)) {
-        mesh->transform(turn, s.motion.axis_point, dt * v);
-      } else if (auto* c = std::get_if<cylinder_wall>(&s.shape)) {
-        c->base = s.motion.axis_point + turn * (c->base - s.motion.axis_point) + dt * v;
-        c->axis = (turn * c->axis).normalized();
-      }
-      s.motion.axis_point += dt * v;
-      s.moved += dt * v.norm() + std::abs(angle) * s.extent;
-    }
+    surfaces_.advance(time_, dt);
   }
 
   /// Adds contact, wall and bond forces at the current positions to the (cleared) sphere
@@ -844,20 +623,12 @@ class simulation {
       wall_force_[w] = total;
       wall_torque_[w] = torque;
     }
-    if (!surfaces_.empty()) surface_forces(rebuilt);
+    if (!surfaces_.empty())
+      wall_contacts_ += surfaces_.add_forces(law_, pair_table_.data(), materials_.size(), particles_, time_,
+                                             settings_.time_step, search_.skin(), rebuilt, rolling_moments_live());
     bonds_.add_forces(*this);
   }
 
-  /// The arrays the contact loops read and write, as local pointers: the compiler then knows
-  /// that storing a force cannot move an array, and keeps the pointers in registers.
-  struct sphere_arrays {
-    vec3* force;
-    vec3* torque;
-    double* rolling_moment;
-    const vec3* position;
-    const double* radius;
-    const material_id* material;
-  };
   sphere_arrays hot_arrays() {
     particle_store& p = particles_;
     // rolling_moment is null unless the law leaves moments: the loops then skip the sums.
@@ -865,478 +636,25 @@ class simulation {
             p.radius.data(), p.material.data()};
   }
 
-  // Scalar stores: Eigen's packet stores are typed may-alias and would make the compiler
-  // reload every pointer and sphere value of the contact loops after each force update.
-  TILTH_INLINE static void add(vec3& to, const vec3& v) {
-    for (int c = 0; c < 3; ++c) to[c] += v[c];
-  }
-  TILTH_INLINE static void subtract(vec3& to, const vec3& v) {
-    for (int c = 0; c < 3; ++c) to[c] -= v[c];
-  }
-
-  /// The pair loop over rows [begin, end): forces on spheres in [begin, end) go straight to
-  /// the spheres, on partners outside to their share slots. Returns the number of touching pairs.
+  /// The pair loop over rows [begin, end) (engine/pair_pass.hpp). Returns the touching pairs.
   std::size_t pair_rows(std::uint32_t begin, std::uint32_t end) {
-    if constexpr (lane_law) return lane_pair_rows(begin, end);
-    else if constexpr (staged_law) return staged_pair_rows(begin, end);
-    else return single_pass_pair_rows(begin, end);
+    return pair_pass_type::rows(law_, pair_arrays(), spin_axis_live(), begin, end);
   }
 
-  /// The shares [first, last), their values alongside, into the spheres they name, in plan
-  /// order; a slot whose pair was out of reach this step was not written and is skipped.
-  TILTH_INLINE static void add_shares(vec3* force, vec3* torque, double* rolling_moment, const share_target* first,
-                                      const share_target* last, const partner_share* value, const touch* touching) {
-    for (; first != last; ++first, ++value)
-      if (touching[first->entry] == touch::yes) {
-        subtract(force[first->sphere], value->force);
-        add(torque[first->sphere], value->torque);
-        if (rolling_moment) rolling_moment[first->sphere] += value->rolling_moment;
-      }
-  }
-
-  /// A contact between the two stages of the staged pair loop: what its normal stage computed.
-  struct staged_contact {
-    std::uint32_t i, k;  ///< row sphere, pair-list entry
-    pair_geometry geometry;
-    normal_result normal_part;
-  };
-  /// Contacts per batch (records stay in L1 between the stages; 16 to 128 ran within 2 %).
-  static constexpr std::size_t staged_batch = 32;
-
-  /// What the pair loops read and write, as plain pointers taken once per call (see add()).
-  struct pair_loop_arrays {
-    sphere_arrays spheres;
-    contact_arrays view;
-    const pair_type* table;
-    const std::uint32_t* row_start;
-    const std::uint32_t* partner;
-    const std::uint32_t* body;
-    history_type* history;
-    touch* touching;
-    partner_share* shares;
-    const std::uint32_t* share_slot;
-    std::size_t materials;
-    double dt;
-    bool bodies;
-  };
   pair_loop_arrays pair_arrays() {
     particle_store& p = particles_;
     const pair_list& list = search_.pairs();
     return {hot_arrays(), p.contact_view(), pair_table_.data(), list.row_start.data(), list.partner.data(),
             p.body.data(), pair_history_.data(), pair_touching_.data(), share_values_.data(), share_slot_.data(), materials_.size(), settings_.time_step, has_bodies_};
   }
-
-  /// Candidate k of row i (centre xi, radius ri): whether it is a contact to evaluate, with the
-  /// centre offset and its squared length. A pair out of reach forgets its history; the flag
-  /// spares a store per candidate.
-  TILTH_INLINE static bool in_reach(const pair_loop_arrays& a, const ContactLaw& law, std::uint32_t i, std::uint32_t j,
-                                    std::uint32_t k, const vec3& xi, double ri, std::size_t row_material, vec3& d,
-                                    double& distance_squared) {
-    if (a.bodies && a.body[i] == a.body[j] && a.body[i] != no_body) return false;  // members of one clump
-    d = xi - a.spheres.position[j];
-    distance_squared = d.squaredNorm();
-    const double rj = a.spheres.radius[j];
-    const double reach = ri + rj + law.interaction_range(a.table[row_material + a.spheres.material[j]], ri, rj);
-    if (distance_squared >= reach * reach) {
-      if (a.touching[k] == touch::yes) {
-        a.history[k] = history_type{};
-        a.touching[k] = touch::no;
-      }
-      return false;
-    }
-    if (a.touching[k] != touch::yes) a.touching[k] = touch::yes;  // a load, not a store, per step of a lasting contact
-    return true;
-  }
-
-  /// The forces of pair entry k: on i, and on j when j is in [begin, end), else into k's share slot.
-  TILTH_INLINE static void apply_pair(const pair_loop_arrays& a, std::uint32_t i, std::uint32_t j, std::uint32_t k,
-                                      const contact_response& r, std::uint32_t begin, std::uint32_t end) {
-    add(a.spheres.force[i], r.force_on_i);
-    add(a.spheres.torque[i], r.torque_on_i);
-    if (a.spheres.rolling_moment) a.spheres.rolling_moment[i] += r.rolling_moment_i;
-    if (j >= begin && j < end) [[likely]] {
-      subtract(a.spheres.force[j], r.force_on_i);
-      add(a.spheres.torque[j], r.torque_on_j);
-      if (a.spheres.rolling_moment) a.spheres.rolling_moment[j] += r.rolling_moment_j;
-    } else {
-      a.shares[a.share_slot[k]] = {r.force_on_i, r.torque_on_j, r.rolling_moment_j};
-    }
-  }
-
-  /// Up to `capacity` touching pairs of rows [i, end), resuming at row i, entry k (both
-  /// advanced past what was taken): add(slot, i, j, k, offset, distance squared, r_i, row
-  /// material index) for each in reach, slots from 0. Returns the number taken.
-  template <class Add>
-  TILTH_INLINE static std::size_t gather_touching(const pair_loop_arrays& a, const ContactLaw& law, std::uint32_t& i,
-                                                  std::uint32_t& k, std::uint32_t end, std::size_t capacity, Add&& add) {
-    std::size_t count = 0;
-    for (; i < end; ++i, k = a.row_start[i]) {
-      const vec3 xi = a.spheres.position[i];
-      const double ri = a.spheres.radius[i];
-      const std::size_t row_material = static_cast<std::size_t>(a.spheres.material[i]) * a.materials;
-      const std::uint32_t row_end = a.row_start[i + 1];
-      for (; k < row_end && count < capacity; ++k) {
-        const std::uint32_t j = a.partner[k];
-        vec3 d;
-        double distance_squared;
-        if (!in_reach(a, law, i, j, k, xi, ri, row_material, d, distance_squared)) continue;
-        add(count++, i, j, k, d, distance_squared, ri, row_material);
-      }
-      if (k < row_end) break;  // the batch is full inside this row
-    }
-    return count;
-  }
-
-  /// Contacts per batch of the vectorised pair loop (its arrays stay in L1).
-  static constexpr std::size_t lane_batch_size = 32;
-  /// A batch of touching pairs as structure of arrays: what the gather stage read of each pair,
-  /// what the law returned, and the pair's row sphere, list entry and pair-table index.
-  struct lane_batch {
-    using lane_history = typename ContactLaw::lane_history_type;
-    static constexpr std::size_t history_vectors = std::tuple_size_v<lane_history>;
-    struct components {
-      alignas(64) double x[lane_batch_size];
-      alignas(64) double y[lane_batch_size];
-      alignas(64) double z[lane_batch_size];
-      TILTH_INLINE lane_vec3 get(std::size_t c) const { return {x[c], y[c], z[c]}; }
-      TILTH_INLINE void set(std::size_t c, const lane_vec3& v) {
-        x[c] = v.x;
-        y[c] = v.y;
-        z[c] = v.z;
-      }
-      TILTH_INLINE void set(std::size_t c, const vec3& v) {
-        x[c] = v[0];
-        y[c] = v[1];
-        z[c] = v[2];
-      }
-    };
-    components offset, relative_velocity, angular_velocity_i, angular_velocity_j;
-    components spin_axis_i{}, spin_axis_j{};  ///< zeros, unless the law reads them (the gather then sets them)
-    alignas(64) double distance[lane_batch_size];
-    alignas(64) double radius_i[lane_batch_size];
-    alignas(64) double radius_j[lane_batch_size];
-    alignas(64) double inverse_mass_i[lane_batch_size];
-    alignas(64) double inverse_mass_j[lane_batch_size];
-    alignas(64) double moment_of_inertia_i[lane_batch_size];
-    alignas(64) double moment_of_inertia_j[lane_batch_size];
-    std::array<components, history_vectors> history;  ///< the law's history vectors
-    components force, torque_i, torque_j;
-    alignas(64) double rolling_moment_i[lane_batch_size];
-    alignas(64) double rolling_moment_j[lane_batch_size];
-    alignas(64) double overlap[lane_batch_size];
-    std::uint32_t pair_index[lane_batch_size];
-    std::uint32_t row[lane_batch_size];
-    std::uint32_t entry[lane_batch_size];
-  };
-
-  /// The law on lane c of a batch: its history vectors read from and written back to the
-  /// batch's arrays, through a local (a reference into the batch hides the access pattern from
-  /// the vectoriser).
-  template <class Components, std::size_t N, class Settings>
-  TILTH_INLINE static lane_response law_in_lane(const ContactLaw& law, lane_kinematics& k, const pair_type& pp,
-                                                std::array<Components, N>& history_arrays, std::size_t c,
-                                                const Settings& settings) {
-    typename ContactLaw::lane_history_type history;
-    for (std::size_t h = 0; h < N; ++h) history[h] = history_arrays[h].get(c);
-    const lane_response r = law.evaluate(k, pp, history, settings);
-    for (std::size_t h = 0; h < N; ++h) history_arrays[h].set(c, history[h]);
-    return r;
-  }
-
-  /// The law on contacts [0, count) of a batch, one contact per SIMD lane: no call, no branch
-  /// that differs between contacts (the parts select), so the compiler vectorises the loop.
-  TILTH_INLINE static void lane_evaluate(const ContactLaw& law, lane_batch& batch_ref, std::size_t count,
-                                         const pair_type* table, double dt) {
-    lane_batch* __restrict batch = &batch_ref;
-    auto settings = law.settings_for_lanes();
-    opaque_to_optimiser(settings);  // else GCC folds the settings back into selects (see lane_vec3.hpp)
-    for (std::size_t c = 0; c < count; ++c) {
-      pair_inputs in;
-      in.offset = batch->offset.get(c);
-      in.distance = batch->distance[c];
-      in.radius_i = batch->radius_i[c];
-      in.radius_j = batch->radius_j[c];
-      in.inverse_mass_i = batch->inverse_mass_i[c];
-      in.inverse_mass_j = batch->inverse_mass_j[c];
-      in.relative_velocity = batch->relative_velocity.get(c);
-      in.angular_velocity_i = batch->angular_velocity_i.get(c);
-      in.angular_velocity_j = batch->angular_velocity_j.get(c);
-      in.spin_axis_i = batch->spin_axis_i.get(c);
-      in.spin_axis_j = batch->spin_axis_j.get(c);
-      in.moment_of_inertia_i = batch->moment_of_inertia_i[c];
-      in.moment_of_inertia_j = batch->moment_of_inertia_j[c];
-      lane_kinematics k = pair_kinematics_of(in, dt);  // not const: GCC would then keep it in memory (no SRA)
-      const lane_response r = law_in_lane(law, k, table[batch->pair_index[c]], batch->history, c, settings);
-      batch->force.set(c, r.force_on_i);
-      batch->torque_i.set(c, r.torque_on_i);
-      batch->torque_j.set(c, r.torque_on_j);
-      batch->rolling_moment_i[c] = r.rolling_moment_i;
-      batch->rolling_moment_j[c] = r.rolling_moment_j;
-      batch->overlap[c] = k.overlap;
-    }
-  }
-
-  /// The pair loop in three stages over batches of touching pairs: gather each pair's values
-  /// into the batch's arrays, evaluate the law across the batch in SIMD lanes (lane_evaluate),
-  /// then add the forces in list order, as the one-pass loop would.
-  std::size_t lane_pair_rows(std::uint32_t begin, std::uint32_t end) {
-    const pair_loop_arrays a = pair_arrays();
-    const ContactLaw law = law_;
-    const contact_arrays& v = a.view;
-    const bool spin_axes = spin_axis_live();
-    std::size_t contacts = 0;
-    lane_batch batch;
-    std::uint32_t i = begin, k = begin < end ? a.row_start[begin] : 0;
-    while (i < end) {
-      const std::size_t count = gather_touching(
-          a, law, i, k, end, lane_batch_size,
-          [&](std::size_t c, std::uint32_t row, std::uint32_t j, std::uint32_t entry, const vec3& d, double distance_squared,
-              double ri, std::size_t row_material) TILTH_LAMBDA_INLINE {
-            batch.row[c] = row;
-            batch.entry[c] = entry;
-            batch.pair_index[c] = static_cast<std::uint32_t>(row_material + a.spheres.material[j]);
-            batch.offset.set(c, d);
-            batch.distance[c] = std::sqrt(distance_squared);
-            batch.radius_i[c] = ri;
-            batch.radius_j[c] = v.radius[j];
-            batch.inverse_mass_i[c] = v.inverse_mass[row];
-            batch.inverse_mass_j[c] = v.inverse_mass[j];
-            batch.relative_velocity.set(c, vec3(v.velocity[row] - v.velocity[j]));
-            batch.angular_velocity_i.set(c, v.angular_velocity[row]);
-            batch.angular_velocity_j.set(c, v.angular_velocity[j]);
-            if (spin_axes) {
-              batch.spin_axis_i.set(c, v.spin_axis[row]);
-              batch.spin_axis_j.set(c, v.spin_axis[j]);
-            }
-            batch.moment_of_inertia_i[c] = v.moment_of_inertia[row];
-            batch.moment_of_inertia_j[c] = v.moment_of_inertia[j];
-            const typename lane_batch::lane_history history = ContactLaw::to_lanes(a.history[entry]);
-            for (std::size_t h = 0; h < lane_batch::history_vectors; ++h) batch.history[h].set(c, history[h]);
-          });
-      lane_evaluate(law, batch, count, a.table, a.dt);
-      for (std::size_t c = 0; c < count; ++c) {
-        const std::uint32_t si = batch.row[c], entry = batch.entry[c];
-        typename lane_batch::lane_history history;
-        for (std::size_t h = 0; h < lane_batch::history_vectors; ++h) history[h] = batch.history[h].get(c);
-        ContactLaw::from_lanes(history, a.history[entry]);
-        const contact_response r{to_vec3(batch.force.get(c)), to_vec3(batch.torque_i.get(c)), to_vec3(batch.torque_j.get(c)), 0.0,
-                                 batch.rolling_moment_i[c], batch.rolling_moment_j[c]};
-        apply_pair(a, si, a.partner[entry], entry, r, begin, end);
-        contacts += batch.overlap[c] > 0.0 ? 1 : 0;
-      }
-    }
-    return contacts;
-  }
-
-  /// The pair loop in two stages over batches of touching pairs: first the geometry and the
-  /// normal law of each (independent of one another, so their square roots and divisions -
-  /// three dependent ones for Hertz - overlap across contacts in the core), then the rest of
-  /// the law and the force updates, in the same contact order as one pass, so the results are
-  /// bit for bit those of single_pass_pair_rows. The latency of those chains, not the
-  /// instruction count, bounded the one-pass loop (measured: removing two square roots of
-  /// Hertz's chain, same instruction count, ran 18 % faster).
-  std::size_t staged_pair_rows(std::uint32_t begin, std::uint32_t end) {
-    const pair_loop_arrays a = pair_arrays();
-    const ContactLaw law = law_;
-    std::size_t contacts = 0;
-    staged_contact batch[staged_batch];
-    std::uint32_t i = begin, k = begin < end ? a.row_start[begin] : 0;
-    while (i < end) {
-      // Stage 1: up to staged_batch touching pairs, resuming where the last batch stopped.
-      const std::size_t count = gather_touching(
-          a, law, i, k, end, staged_batch,
-          [&](std::size_t slot, std::uint32_t row, std::uint32_t j, std::uint32_t entry, const vec3& d, double distance_squared,
-              double /*ri*/, std::size_t row_material) TILTH_LAMBDA_INLINE {
-            staged_contact& c = batch[slot];
-            c.i = row;
-            c.k = entry;
-            c.geometry = make_pair_geometry(a.view, row, j, d, std::sqrt(distance_squared));
-            c.normal_part = law.normal_stage(complete_pair_kinematics(a.view, row, j, c.geometry, a.dt),
-                                             a.table[row_material + a.spheres.material[j]], a.history[entry]);
-          });
-      // Stage 2: the rest of each contact's law and its force updates, in list order.
-      for (std::size_t c = 0; c < count; ++c) {
-        const staged_contact& s = batch[c];
-        const std::uint32_t si = s.i, j = a.partner[s.k];
-        const pair_type& pp = a.table[static_cast<std::size_t>(a.spheres.material[si]) * a.materials + a.spheres.material[j]];
-        const contact_kinematics kin = complete_pair_kinematics(a.view, si, j, s.geometry, a.dt);
-        apply_pair(a, si, j, s.k, law.finish(kin, pp, s.normal_part, a.history[s.k]), begin, end);
-        contacts += s.geometry.overlap > 0.0 ? 1 : 0;
-      }
-    }
-    return contacts;
-  }
-
-  /// The pair loop in one pass, for laws without stages.
-  std::size_t single_pass_pair_rows(std::uint32_t begin, std::uint32_t end) {
-    const pair_loop_arrays a = pair_arrays();
-    const ContactLaw law = law_;
-    std::size_t contacts = 0;
-    for (std::uint32_t i = begin; i < end; ++i) {
-      const vec3 xi = a.spheres.position[i];
-      const double ri = a.spheres.radius[i];
-      const std::size_t row_material = static_cast<std::size_t>(a.spheres.material[i]) * a.materials;
-      for (std::uint32_t k = a.row_start[i]; k < a.row_start[i + 1]; ++k) {
-        const std::uint32_t j = a.partner[k];
-        vec3 d;
-        double distance_squared;
-        if (!in_reach(a, law, i, j, k, xi, ri, row_material, d, distance_squared)) continue;
-        const contact_kinematics kin = make_pair_kinematics(a.view, i, j, d, std::sqrt(distance_squared), a.dt);
-        const contact_response r = law(kin, a.table[row_material + a.spheres.material[j]], a.history[k]);
-        apply_pair(a, i, j, k, r, begin, end);
-        contacts += kin.overlap > 0.0 ? 1 : 0;
-      }
-    }
-    return contacts;
-  }
-
-  /// Wall w against its candidates [begin, end); returns the force the spheres put on it.
+  /// Wall w against its candidates [begin, end) (engine/plane_wall_pass.hpp); returns the
+  /// force the spheres put on it.
   vec3 wall_range(std::size_t w, std::size_t begin, std::size_t end, std::size_t& contact_count, vec3& wall_torque) {
-    if constexpr (lane_law) return lane_wall_range(w, begin, end, contact_count, wall_torque);
-    else return single_wall_range(w, begin, end, contact_count, wall_torque);
-  }
-
-  /// Whether a sphere of radius ri whose centre lies `distance` in front of a wall is in
-  /// reach of it (behind the wall is out: a plane pushes only from its front).
-  TILTH_INLINE static bool wall_in_reach(const ContactLaw& law, const pair_type& pp, double ri, double distance) {
-    return distance > 0.0 && distance < ri + law.interaction_range(pp, ri, wall_radius);
-  }
-
-  /// A batch of one wall's touching candidates as structure of arrays (the lane wall loop):
-  /// what the gather read of each sphere, what the law returned, the candidate's slot.
-  struct wall_lane_batch {
-    using lane_history = typename ContactLaw::lane_history_type;
-    static constexpr std::size_t history_vectors = std::tuple_size_v<lane_history>;
-    using components = typename lane_batch::components;
-    components relative_velocity, angular_velocity;
-    components spin_axis{};  ///< zeros, unless the law reads them (the gather then sets them)
-    alignas(64) double overlap[lane_batch_size];
-    alignas(64) double distance[lane_batch_size];
-    alignas(64) double radius[lane_batch_size];
-    alignas(64) double mass[lane_batch_size];
-    alignas(64) double moment_of_inertia[lane_batch_size];
-    std::array<components, history_vectors> history;
-    components force, torque;
-    alignas(64) double rolling_moment[lane_batch_size];
-    std::uint32_t pair_index[lane_batch_size];
-    std::uint32_t slot[lane_batch_size];
-  };
-
-  /// The law on contacts [0, count) of a wall batch, one contact per SIMD lane (as lane_evaluate).
-  TILTH_INLINE static void wall_lane_evaluate(const ContactLaw& law, wall_lane_batch& batch_ref, std::size_t count,
-                                              const lane_vec3 normal, const pair_type* table, double dt) {
-    wall_lane_batch* __restrict batch = &batch_ref;
-    auto settings = law.settings_for_lanes();
-    opaque_to_optimiser(settings);  // see lane_evaluate
-    for (std::size_t c = 0; c < count; ++c) {
-      const wall_inputs in{normal, batch->overlap[c], batch->radius[c], batch->mass[c], batch->relative_velocity.get(c),
-                           batch->angular_velocity.get(c), batch->spin_axis.get(c), batch->moment_of_inertia[c]};
-      lane_kinematics k = wall_kinematics_of(in, dt);  // not const (see lane_evaluate)
-      const lane_response r = law_in_lane(law, k, table[batch->pair_index[c]], batch->history, c, settings);
-      batch->force.set(c, r.force_on_i);
-      batch->torque.set(c, r.torque_on_i);
-      batch->rolling_moment[c] = r.rolling_moment_i;
-    }
-  }
-
-  /// Wall w against its candidates [begin, end) in batches of touching ones, the law in SIMD
-  /// lanes; forces added in candidate order, as single_wall_range does.
-  vec3 lane_wall_range(std::size_t w, std::size_t begin, std::size_t end, std::size_t& contact_count, vec3& wall_torque) {
-    particle_store& p = particles_;
-    const auto [force, torque, rolling_moment, position, radius, material] = hot_arrays();
-    const contact_arrays view = p.contact_view();
-    const double dt = settings_.time_step;
-    const std::size_t materials = materials_.size();
-    const plane wall = walls_[w];
-    const lane_vec3 normal = to_lane(wall.normal);
-    const std::uint32_t* const candidates = wall_candidates_[w].data();
-    history_type* const history = wall_history_[w].data();
-    const pair_type* const table = pair_table_.data();
-    const ContactLaw law = law_;
-    const bool spin_axes = spin_axis_live();
-    std::size_t contacts = 0;
-    vec3 wall_force = vec3::Zero(), torque_sum = vec3::Zero();
-    wall_lane_batch batch;
-    for (std::size_t c = begin; c < end;) {
-      std::size_t count = 0;
-      for (; c < end && count < lane_batch_size; ++c) {
-        const std::uint32_t i = candidates[c];
-        const double distance = wall.signed_distance(position[i]);
-        const std::size_t pair_index = material[i] * materials + wall.material;
-        const double ri = radius[i];
-        if (!wall_in_reach(law, table[pair_index], ri, distance)) {
-          history[c] = history_type{};  // out of reach: the contact is over
-          continue;
-        }
-        batch.slot[count] = static_cast<std::uint32_t>(c);
-        batch.pair_index[count] = static_cast<std::uint32_t>(pair_index);
-        batch.overlap[count] = ri - distance;
-        batch.distance[count] = distance;
-        batch.radius[count] = ri;
-        batch.mass[count] = view.mass[i];
-        batch.relative_velocity.set(count, vec3(view.velocity[i] - wall.velocity));
-        batch.angular_velocity.set(count, view.angular_velocity[i]);
-        if (spin_axes) batch.spin_axis.set(count, view.spin_axis[i]);
-        batch.moment_of_inertia[count] = view.moment_of_inertia[i];
-        const typename wall_lane_batch::lane_history h = ContactLaw::to_lanes(history[c]);
-        for (std::size_t v = 0; v < wall_lane_batch::history_vectors; ++v) batch.history[v].set(count, h[v]);
-        ++count;
-      }
-      wall_lane_evaluate(law, batch, count, normal, table, dt);
-      for (std::size_t k = 0; k < count; ++k) {
-        const std::size_t slot = batch.slot[k];
-        const std::uint32_t i = candidates[slot];
-        typename wall_lane_batch::lane_history h;
-        for (std::size_t v = 0; v < wall_lane_batch::history_vectors; ++v) h[v] = batch.history[v].get(k);
-        ContactLaw::from_lanes(h, history[slot]);
-        const vec3 f = to_vec3(batch.force.get(k));
-        add(force[i], f);
-        add(torque[i], to_vec3(batch.torque.get(k)));
-        if (rolling_moment) rolling_moment[i] += batch.rolling_moment[k];
-        wall_force -= f;
-        torque_sum -= (position[i] - batch.distance[k] * wall.normal - wall.point).cross(f);  // at the contact point
-        contacts += batch.overlap[k] > 0.0 ? 1 : 0;
-      }
-    }
-    contact_count += contacts;
-    wall_torque = torque_sum;
-    return wall_force;
-  }
-
-  /// Wall w against its candidates [begin, end), one contact at a time (laws without a lane form).
-  vec3 single_wall_range(std::size_t w, std::size_t begin, std::size_t end, std::size_t& contact_count, vec3& wall_torque) {
-    particle_store& p = particles_;
-    const auto [force, torque, rolling_moment, position, radius, material] = hot_arrays();
-    std::size_t contacts = 0;
-    const double dt = settings_.time_step;
-    const std::size_t materials = materials_.size();
-    const plane wall = walls_[w];
-    const std::uint32_t* const candidates = wall_candidates_[w].data();
-    history_type* const history = wall_history_[w].data();
-    const ContactLaw law = law_;
-    const contact_arrays view = p.contact_view();
-    vec3 wall_force = vec3::Zero(), torque_sum = vec3::Zero();
-    for (std::size_t c = begin; c < end; ++c) {
-      const std::uint32_t i = candidates[c];
-      const double distance = wall.signed_distance(position[i]);
-      const pair_type& pp = pair_table_[material[i] * materials + wall.material];
-      const double ri = radius[i];
-      if (!wall_in_reach(law, pp, ri, distance)) {
-        history[c] = history_type{};
-        continue;
-      }
-      const contact_kinematics kin = make_wall_kinematics(view, i, wall.normal, ri - distance, wall.velocity, dt);
-      const contact_response r = law(kin, pp, history[c]);
-      add(force[i], r.force_on_i);
-      add(torque[i], r.torque_on_i);
-      if (rolling_moment) rolling_moment[i] += r.rolling_moment_i;
-      wall_force -= r.force_on_i;
-      torque_sum -= (position[i] - distance * wall.normal - wall.point).cross(r.force_on_i);  // at the contact point
-      contacts += kin.overlap > 0.0 ? 1 : 0;
-    }
-    contact_count += contacts;
-    wall_torque = torque_sum;
-    return wall_force;
+    using pass = engine::plane_wall_pass<ContactLaw>;
+    const typename pass::wall_arrays a{hot_arrays(), particles_.contact_view(), pair_table_.data(), materials_.size(),
+                                       settings_.time_step, spin_axis_live()};
+    return pass::range(law_, a, walls_[w], wall_candidates_[w].data(), wall_history_[w].data(), begin, end,
+                       contact_count, wall_torque);
   }
 
   /// Row boundaries of the chunks, balanced by pair count, and the share plan: for each chunk
@@ -1553,42 +871,16 @@ class simulation {
     particle_store& p = particles_;
     const std::size_t n = p.size();
     if (n < 2) return false;
-    vec3 lo = p.position[0];
-    for (const vec3& x : p.position) lo = lo.cwiseMin(x);
-    const double cell = std::max(2.0 * largest_radius_, 1e-300);
-    const auto spread = [](std::uint64_t v) {  // 21 bits -> every third bit
-      v &= 0x1fffff;
-      v = (v | v << 32) & 0x1f00000000ffffULL;
-      v = (v | v << 16) & 0x1f0000ff0000ffULL;
-      v = (v | v << 8) & 0x100f00f00f00f00fULL;
-      v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
-      v = (v | v << 2) & 0x1249249249249249ULL;
-      return v;
-    };
-    std::vector<std::uint64_t> key(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      const vec3 c = (p.position[i] - lo) / cell;
-      const auto coordinate = [&](int d) { return static_cast<std::uint64_t>(std::min(c[d], 2097151.0)); };
-      key[i] = spread(coordinate(0)) | spread(coordinate(1)) << 1 | spread(coordinate(2)) << 2;
-    }
-    std::vector<std::uint32_t> order(n);
-    for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<std::uint32_t>(i);
-    std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return key[a] < key[b]; });
+    const std::vector<std::uint32_t> order = engine::morton_order(p.position, 2.0 * largest_radius_);
     bool identity = true;
     for (std::size_t k = 0; k < n && identity; ++k) identity = order[k] == k;
     if (identity) return false;
     std::vector<std::uint32_t> new_index(n);
     for (std::size_t k = 0; k < n; ++k) new_index[order[k]] = static_cast<std::uint32_t>(k);
 
-    const auto permute = [&](auto& values) {
-      std::remove_reference_t<decltype(values)> sorted(values.size());
-      for (std::size_t k = 0; k < n; ++k) sorted[k] = values[order[k]];
-      values.swap(sorted);
-    };
-    permute(p.position); permute(p.velocity); permute(p.angular_velocity); permute(p.force); permute(p.torque); permute(p.rolling_moment);
-    permute(p.radius); permute(p.mass); permute(p.moment_of_inertia); permute(p.inverse_mass);
-    permute(p.inverse_moment_of_inertia); permute(p.spin_axis); permute(p.material); permute(p.id); permute(p.body);
+    p.permute(order);
     if constexpr (requires { bonds_.renumber(new_index); }) bonds_.renumber(new_index);
+    surfaces_.renumber(new_index);
     for (rigid_body& b : bodies_)
       for (std::uint32_t& m : b.members) m = new_index[m];
 
@@ -1718,8 +1010,7 @@ class simulation {
   std::vector<vec3> wall_torque_;
   std::vector<std::function<vec3(double)>> plane_motion_;
   std::vector<std::optional<servo_control>> servos_;
-  std::vector<surface> surfaces_;
-  std::vector<mesh_contact> contacts_scratch_;
+  engine::surface_set<ContactLaw> surfaces_;
   bool wall_candidates_current_ = false;
 
   std::vector<std::uint32_t> row_split_{0, 0};  ///< chunk c owns rows [row_split_[c], row_split_[c+1])

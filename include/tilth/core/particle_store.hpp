@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <limits>
 #include <numbers>
+#include <type_traits>
 #include <vector>
 
 #include "tilth/core/parameter_checks.hpp"
@@ -89,6 +90,20 @@ class particle_store {
             inverse_mass.data(), inverse_moment_of_inertia.data()};
   }
   [[nodiscard]] bool empty() const noexcept { return position.empty(); }
+
+  /// Reorders every per-sphere array: sphere order[k] becomes sphere k. Every array of this
+  /// store is listed here, so none can be left in the old order (the engine's spatial sort;
+  /// the other per-sphere state follows with renumber(new_index), new_index[order[k]] = k).
+  void permute(const std::vector<std::uint32_t>& order) {
+    const auto apply = [&](auto& values) {
+      std::remove_reference_t<decltype(values)> sorted(values.size());
+      for (std::size_t k = 0; k < order.size(); ++k) sorted[k] = values[order[k]];
+      values.swap(sorted);
+    };
+    apply(position); apply(velocity); apply(angular_velocity); apply(force); apply(torque); apply(rolling_moment);
+    apply(radius); apply(mass); apply(moment_of_inertia); apply(inverse_mass); apply(inverse_moment_of_inertia);
+    apply(spin_axis); apply(material); apply(id); apply(body);
+  }
 
   /// Appends a solid sphere of the given density; returns its index.
   particle_index add_sphere(const sphere_spec& s, double density) {

@@ -4,10 +4,15 @@
 // coordinate lies within [0, length] from `base` (no end caps; add planes for those).
 #include <cmath>
 #include <limits>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Geometry>
 
 #include "tilth/core/errors.hpp"
 #include "tilth/core/parameter_checks.hpp"
 #include "tilth/core/vec3.hpp"
+#include "tilth/geometry/surface_contact.hpp"
 
 namespace tilth {
 
@@ -39,6 +44,26 @@ struct cylinder_wall {
     gap = inside ? radius - rho : rho - radius;
     normal = inside ? vec3(-out) : out;
     return true;
+  }
+
+  // The Surface concept (geometry/surface.hpp).
+  /// Its bounding box; all infinite for an infinite length (the engine clips it to the domain).
+  [[nodiscard]] std::pair<vec3, vec3> bounds() const {
+    if (std::isinf(length)) return {vec3::Constant(-std::numeric_limits<double>::infinity()),
+                                    vec3::Constant(std::numeric_limits<double>::infinity())};
+    const vec3 end = base + length * axis, r = vec3::Constant(radius);
+    return {base.cwiseMin(end) - r, base.cwiseMax(end) + r};
+  }
+  /// Appends the contact of a sphere centre within reach (gap in (0, reach)): one, on the face.
+  void contacts(const vec3& centre, double reach, std::vector<mesh_contact>& out) const {
+    double gap = 0.0;
+    vec3 n;
+    if (distance(centre, gap, n) && gap < reach && gap > 0.0) out.push_back({centre - gap * n, n, gap, 0u, mesh_region::face});
+  }
+  /// Turns the cylinder by `rotation` about `centre`, then shifts it.
+  void transform(const Eigen::Matrix3d& rotation, const vec3& centre, const vec3& shift) {
+    base = centre + rotation * (base - centre) + shift;
+    axis = (rotation * axis).normalized();
   }
 };
 

@@ -26,18 +26,9 @@
 
 #include "tilth/core/errors.hpp"
 #include "tilth/core/vec3.hpp"
+#include "tilth/geometry/surface_contact.hpp"
 
 namespace tilth {
-
-enum class mesh_region : std::uint8_t { face, edge, vertex };
-
-struct mesh_contact {
-  vec3 point;            ///< closest point on the mesh
-  vec3 normal;           ///< unit, from the mesh to the sphere centre
-  double distance;       ///< centre to the closest point
-  std::uint32_t feature; ///< global feature id (faces, then edges, then vertices)
-  mesh_region region;
-};
 
 class triangle_mesh {
  public:
