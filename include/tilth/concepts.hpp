@@ -2,7 +2,9 @@
 // The four policies of simulation<ContactLaw, BondModel, Integrator, NeighbourSearch> as C++20
 // concepts. Each lists its valid expressions (the required ones are checked; the optional ones
 // change what the engine does when present). simulation.hpp checks each with a static_assert
-// whose message names what is missing.
+// whose message names what is missing. The fifth concept, Surface (the wall shapes other
+// than planes), is in geometry/surface.hpp, beside the shapes that meet it; this header
+// includes it so that all five are found from here.
 #include <concepts>
 #include <cstddef>
 #include <cstdint>
@@ -13,6 +15,7 @@
 #include "tilth/core/contact_kinematics.hpp"
 #include "tilth/core/particle_store.hpp"
 #include "tilth/core/vec3.hpp"
+#include "tilth/geometry/surface.hpp"
 #include "tilth/material/pair_parameters.hpp"
 #include "tilth/neighbour/pair_list.hpp"
 

@@ -21,8 +21,10 @@ template <class Integrator>
 struct sphere_pass {
   /// The pass over spheres [begin, end). Clump members are skipped (integrate_bodies moves
   /// them). The maximum keeps a NaN, so a diverging sphere cannot hide.
+  // Out of line: inlined into its chunk lambda GCC 12 makes the loop a third longer (settle
+  // n = 16, callgrind: 1.088e9 instructions inlined, 1.055e9 out of line).
   template <pass_kind Kind, bool Bodies, bool Spin, bool Resisted>
-  static double range(const motion_arrays s, vec3* const force, vec3* const torque, double* const rolling_moment,
+  [[gnu::noinline]] static double range(const motion_arrays s, vec3* const force, vec3* const torque, double* const rolling_moment,
                              vec3* const spin_axis,
                                   const std::uint32_t* const body, const std::size_t begin, const std::size_t end,
                                   const vec3 g, const double dt) {
