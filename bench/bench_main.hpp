@@ -56,16 +56,19 @@ inline int run_benchmark(int argc, char** argv, lattice_benchmark_setup::kind ki
   setup.n = default_n;
   std::uint64_t steps = default_steps;
   app.add_option("--n", setup.n, "spheres per lattice edge, N = n^3");
-  app.add_option("--steps", steps, "time steps (at least 2)")->check(CLI::Range(std::uint64_t{2}, std::uint64_t{1} << 40));
+  app.add_option("--steps", steps, "time steps (at least 2)")
+      ->check(CLI::Range(std::uint64_t{2}, std::uint64_t{1} << 40));
   app.add_option("--threads", setup.threads, "threads (OpenMP)");
   app.add_option("--sort-interval", setup.spatial_sort_interval,
                  "neighbour-list builds between spatial sorts of the spheres (0 = never; default 10)");
   std::string physics = "liggghts";
-  app.add_option("--conventions", physics,
-                 "liggghts (default: the decks' cdt rolling and |F_n| friction cap, the same physics) or tilth (EDEM type A)")
+  app.add_option(
+         "--conventions", physics,
+         "liggghts (default: the decks' cdt rolling and |F_n| friction cap, the same physics) or tilth (EDEM type A)")
       ->check(CLI::IsMember({"liggghts", "tilth"}));
   CLI11_PARSE(app, argc, argv);
-  setup.physics = physics == "liggghts" ? lattice_benchmark_setup::conventions::liggghts : lattice_benchmark_setup::conventions::edem;
+  setup.physics = physics == "liggghts" ? lattice_benchmark_setup::conventions::liggghts
+                                        : lattice_benchmark_setup::conventions::edem;
   try {
     auto sim = make_lattice_benchmark(setup);
     const double n = static_cast<double>(sim.particles().size());
@@ -77,8 +80,8 @@ inline int run_benchmark(int argc, char** argv, lattice_benchmark_setup::kind ki
     std::printf("benchmark=%s N=%.0f steps=%llu threads=%d conventions=%s state_digest=%016llx\n", name, n,
                 static_cast<unsigned long long>(steps), setup.threads, physics.c_str(),
                 static_cast<unsigned long long>(state_digest(sim)));
-    std::printf("particle_steps_per_s=%.6e loop_s=%.4f coordination=%.4f rss_bytes_per_particle=%.1f\n", rate,
-                loop_s, sim.coordination_number(), peak_rss_bytes() / n);
+    std::printf("particle_steps_per_s=%.6e loop_s=%.4f coordination=%.4f rss_bytes_per_particle=%.1f\n", rate, loop_s,
+                sim.coordination_number(), peak_rss_bytes() / n);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "tilth-bench-%s: %s\n", name, e.what());
     return 2;

@@ -151,3 +151,10 @@ add_test(NAME consumer.find_package
     -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
 set_tests_properties(consumer.find_package PROPERTIES LABELS consumer TIMEOUT 600)
+
+# The tree follows .clang-format (registered where clang-format 16 or later is installed).
+find_program(TILTH_CLANG_FORMAT NAMES clang-format-19 clang-format-18 clang-format-17 clang-format-16)
+if(TILTH_CLANG_FORMAT)
+  add_test(NAME format.clang_format COMMAND ${PROJECT_SOURCE_DIR}/scripts/format.sh --check)
+  set_tests_properties(format.clang_format PROPERTIES LABELS unit)
+endif()

@@ -1,9 +1,9 @@
 #pragma once
 // Where tests write their scratch files: the system temporary folder, named by process so
 // that parallel runs (release and sanitize) never share a file, never the working tree.
+#include <unistd.h>
 #include <filesystem>
 #include <string>
-#include <unistd.h>
 
 namespace tilth_test {
 inline std::string scratch(const std::string& name) {

@@ -16,21 +16,21 @@
 #include <sstream>
 #include <thread>
 
+#include "study_tables.hpp"
 #include "tilth/doe/actual_coefficients.hpp"
 #include "tilth/io/atomic_file.hpp"
+#include "tilth/straw/straw_compression.hpp"
 #include "tilth/study/doe_plots.hpp"
 #include "tilth/study/gnuplot.hpp"
 #include "tilth/study/report.hpp"
 #include "tilth/study/straw_calibration.hpp"
-#include "tilth/straw/straw_compression.hpp"
-#include "study_tables.hpp"
 
 namespace fs = std::filesystem;
 using tilth::study::calibration_run;
 
 namespace {
 
-constexpr int run_format = 3;  // bump when a run's physics changes, so cached runs are redone
+constexpr int run_format = 3;     // bump when a run's physics changes, so cached runs are redone
 bool progress_line_open = false;  // the progress line has no newline yet: errors start a new line
 
 struct fidelity_level {
@@ -57,10 +57,12 @@ fidelity_level make_fidelity(const std::string& name) {
     s.max_displacement = 2e-3;
     s.steps_per_bond_period = 20;  // twice the default step: the critical load is not converged, fine for a smoke test
     s.allow_unconverged_step = true;
-    f.summary = "quick: " + specimen(s) +
-                ", time step the stiffest bond period / 20 (a smoke test: neither the study's specimen nor a converged step)";
+    f.summary =
+        "quick: " + specimen(s) +
+        ", time step the stiffest bond period / 20 (a smoke test: neither the study's specimen nor a converged step)";
   } else if (name == "default") {
-    f.summary = "default: " + specimen(s) + ", automatic time step (the smaller of the contact limit and the stiffest bond period / " +
+    f.summary = "default: " + specimen(s) +
+                ", automatic time step (the smaller of the contact limit and the stiffest bond period / " +
                 sci(s.steps_per_bond_period, 3) + ")";
   } else if (name == "study") {
     s.time_step = 5e-7;
@@ -98,7 +100,8 @@ nlohmann::ordered_json bonds_json(const tilth::straw_bond_parameters& b) {
 /// run under out/runs so that a stopped calibration resumes.
 class runner {
  public:
-  runner(fidelity_level f, fs::path out, int jobs, bool quiet) : fidelity_(std::move(f)), out_(std::move(out)), jobs_(jobs), quiet_(quiet) {
+  runner(fidelity_level f, fs::path out, int jobs, bool quiet)
+      : fidelity_(std::move(f)), out_(std::move(out)), jobs_(jobs), quiet_(quiet) {
     fs::create_directories(out_ / "runs");
   }
 
@@ -151,8 +154,8 @@ class runner {
 
  private:
   nlohmann::ordered_json key(const calibration_run& r) const {
-    return {{"run_format", run_format}, {"fidelity", fidelity_.name}, {"stage", r.stage}, {"index", r.index},
-            {"specimen_seed", r.seed}, {"bonds", bonds_json(r.bonds)}};
+    return {{"run_format", run_format}, {"fidelity", fidelity_.name}, {"stage", r.stage},
+            {"index", r.index},         {"specimen_seed", r.seed},    {"bonds", bonds_json(r.bonds)}};
   }
 
   double one(const calibration_run& r, int slot) {
@@ -188,7 +191,8 @@ class runner {
     } catch (const std::exception& e) {
       throw std::runtime_error("run " + stem(r) + ": " + e.what());
     }
-    if (!std::isfinite(result.critical_load)) throw std::runtime_error("run " + stem(r) + ": the critical load is not finite");
+    if (!std::isfinite(result.critical_load))
+      throw std::runtime_error("run " + stem(r) + ": the critical load is not finite");
     tilth::io::write_file_atomically(curve_path(r), [&](std::ostream& out) {
       out << "displacement_m,force_N,intact_bonds\n";
       out.precision(10);
@@ -210,7 +214,8 @@ class runner {
     ++done_;
     simulated_seconds_ += result.wall_time;
     // Where runs stop, as a fraction of the full travel.
-    stop_fraction_sum_ += result.yielded && !result.curve.empty() ? result.curve.back().displacement / setup.max_displacement : 1.0;
+    stop_fraction_sum_ +=
+        result.yielded && !result.curve.empty() ? result.curve.back().displacement / setup.max_displacement : 1.0;
     if (static_cast<std::size_t>(slot) < running_.size()) running_[static_cast<std::size_t>(slot)] = 0.0;
     show_locked();
     return result.critical_load;
@@ -231,8 +236,9 @@ class runner {
     const double progress = simulated_ + in_flight;
     const double remaining = std::max(0.0, planned_ - done_ - in_flight);
     const double eta = progress > 0.05 ? elapsed / progress * remaining : 0.0;
-    std::fprintf(stderr, "\rcalibrate-straw [%s] %d/%d runs (%d reused)  elapsed %s  ETA %s   ", stage_.c_str(), done_, planned_, reused_,
-                 clock_text(elapsed).c_str(), progress > 0.05 ? clock_text(eta).c_str() : "--:--:--");
+    std::fprintf(stderr, "\rcalibrate-straw [%s] %d/%d runs (%d reused)  elapsed %s  ETA %s   ", stage_.c_str(), done_,
+                 planned_, reused_, clock_text(elapsed).c_str(),
+                 progress > 0.05 ? clock_text(eta).c_str() : "--:--:--");
     std::fflush(stderr);
     progress_line_open = true;
   }
@@ -255,10 +261,12 @@ class runner {
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now(), last_{};
 };
 
-std::vector<std::string> anova_header() { return {"source", "sum of squares", "df", "mean square", "F", "p", "coefficient (coded)", "t"}; }
+std::vector<std::string> anova_header() {
+  return {"source", "sum of squares", "df", "mean square", "F", "p", "coefficient (coded)", "t"};
+}
 std::vector<std::string> anova_row_cells(const tilth::doe::anova_row& r) {
-  return {r.source, sci(r.sum_of_squares, 5), std::to_string(r.df), sci(r.mean_square, 5), opt(r.f_value), p_text(r.p_value),
-          opt(r.coefficient, 5), opt(r.t_value)};
+  return {r.source,       sci(r.sum_of_squares, 5), std::to_string(r.df),  sci(r.mean_square, 5),
+          opt(r.f_value), p_text(r.p_value),        opt(r.coefficient, 5), opt(r.t_value)};
 }
 std::vector<std::vector<std::string>> anova_rows(const tilth::doe::anova_table& a) {
   std::vector<std::vector<std::string>> rows{anova_row_cells(a.model)};
@@ -273,12 +281,14 @@ std::string fit_summary(const tilth::doe::anova_table& a) {
   std::ostringstream s;
   s << "R² " << fixed(a.r2, 4) << ", adjusted R² " << fixed(a.adj_r2, 4);
   if (a.pred_r2) s << ", predicted R² " << fixed(*a.pred_r2, 4);
-  s << ", adequate precision " << fixed(a.adeq_precision, 2) << ", std. dev. " << sci(a.std_dev, 4) << " N, C.V. " << fixed(a.cv_percent, 2) << " %";
+  s << ", adequate precision " << fixed(a.adeq_precision, 2) << ", std. dev. " << sci(a.std_dev, 4) << " N, C.V. "
+    << fixed(a.cv_percent, 2) << " %";
   if (a.t_limit) s << ", t limit " << sci(*a.t_limit, 6);
   return s.str() + ".";
 }
 
-void write_csv(const fs::path& path, const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows) {
+void write_csv(const fs::path& path, const std::vector<std::string>& header,
+               const std::vector<std::vector<std::string>>& rows) {
   tilth::io::write_file_atomically(path, [&](std::ostream& out) {
     for (std::size_t c = 0; c < header.size(); ++c) out << (c ? "," : "") << header[c];
     out << '\n';
@@ -324,8 +334,8 @@ study_comparison compare_with_study(const tilth::study::screening_result& screen
     const bool we = t.p_value.value_or(1.0) < significance, they = s.p_value < significance;
     if (we) ours.emplace_back(s.factor);
     if (they) theirs.emplace_back(s.factor);
-    c.factors.push_back({s.factor, sci(t.sum_of_squares, 4), opt(t.t_value), p_text(t.p_value), we ? "yes" : "", sci(s.sum_of_squares, 4),
-                         p_text(s.p_value), they ? "yes" : ""});
+    c.factors.push_back({s.factor, sci(t.sum_of_squares, 4), opt(t.t_value), p_text(t.p_value), we ? "yes" : "",
+                         sci(s.sum_of_squares, 4), p_text(s.p_value), they ? "yes" : ""});
   }
   auto join = [](const std::vector<std::string>& v) {
     std::string out;
@@ -340,35 +350,48 @@ study_comparison compare_with_study(const tilth::study::screening_result& screen
 
 void report_comparison(tilth::study::report& rep, const study_comparison& c, double significance, const fs::path& out) {
   rep.heading("Beside the study");
-  rep.table({"run", "tilth (N)", "study (N)", "difference"}, c.runs, "Screening critical loads, run by run, beside the study's Table 3");
+  rep.table({"run", "tilth (N)", "study (N)", "difference"}, c.runs,
+            "Screening critical loads, run by run, beside the study's Table 3");
   write_csv(out / "screening_vs_study.csv", {"run", "tilth_N", "study_N", "difference"}, c.runs);
-  rep.table({"factor", "tilth SS", "tilth t", "tilth p", "tilth significant", "study SS", "study p", "study significant"}, c.factors,
-            "Screening significance beside the study's Table 4 (p < " + sci(significance, 3) + ")");
-  rep.paragraph("Pearson r of the 20 loads against the study's: " + fixed(c.pearson_r, 3) + "; mean absolute relative difference " +
-                fixed(100.0 * c.mean_abs_relative_difference, 1) + " %. Significant here: " + c.ours + "; in the study: " + c.theirs +
+  rep.table(
+      {"factor", "tilth SS", "tilth t", "tilth p", "tilth significant", "study SS", "study p", "study significant"},
+      c.factors, "Screening significance beside the study's Table 4 (p < " + sci(significance, 3) + ")");
+  rep.paragraph("Pearson r of the 20 loads against the study's: " + fixed(c.pearson_r, 3) +
+                "; mean absolute relative difference " + fixed(100.0 * c.mean_abs_relative_difference, 1) +
+                " %. Significant here: " + c.ours + "; in the study: " + c.theirs +
                 (c.same_significant_set ? " (the same set)." : " (not the same set)."));
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"tilth-calibrate-straw: calibrates the 12 bond parameters of the bonded corn-straw model against the critical load "
-               "of the axial compression test, as the straw-soil study does (Plackett-Burman screening, steepest ascent, "
-               "Box-Behnken, optimum, verification), and writes a Markdown and HTML report"};
+  CLI::App app{
+      "tilth-calibrate-straw: calibrates the 12 bond parameters of the bonded corn-straw model against the critical "
+      "load "
+      "of the axial compression test, as the straw-soil study does (Plackett-Burman screening, steepest ascent, "
+      "Box-Behnken, optimum, verification), and writes a Markdown and HTML report"};
   std::string out_dir = "straw-calibration", fidelity_name = "default";
   int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   bool quiet = false, reproduce_screening = false;
   tilth::study::straw_calibration_settings settings;
-  app.add_option("--out", out_dir, "output folder; runs kept there are reused, so a stopped calibration resumes (default straw-calibration)");
-  app.add_option("--fidelity", fidelity_name, "quick (a 10 mm segment, a smoke test), default (the 15 x 30 mm segment), study (the study's time step 5e-7 s)")
+  app.add_option(
+      "--out", out_dir,
+      "output folder; runs kept there are reused, so a stopped calibration resumes (default straw-calibration)");
+  app.add_option("--fidelity", fidelity_name,
+                 "quick (a 10 mm segment, a smoke test), default (the 15 x 30 mm segment), study (the study's time "
+                 "step 5e-7 s)")
       ->check(CLI::IsMember({"quick", "default", "study"}));
   app.add_option("--jobs", jobs, "simulations run at once (default: all cores)")->check(CLI::Range(1, 1024));
   app.add_option("--seed", settings.seed, "seed of the specimens (pulp fills) and the optimiser's starts (default 1)");
-  app.add_option("--target", settings.target, "experimental critical load to calibrate to (N; default 115.6, the study)");
-  app.add_option("--significance", settings.significance, "p below which a screened factor is significant (default 0.05)");
-  app.add_option("--path-step", settings.path_step, "steepest-ascent step of the leading factor in coded screening units (default 0.5, the study's)");
+  app.add_option("--target", settings.target,
+                 "experimental critical load to calibrate to (N; default 115.6, the study)");
+  app.add_option("--significance", settings.significance,
+                 "p below which a screened factor is significant (default 0.05)");
+  app.add_option("--path-step", settings.path_step,
+                 "steepest-ascent step of the leading factor in coded screening units (default 0.5, the study's)");
   app.add_flag("--reproduce-screening", reproduce_screening,
-               "run only the 20 Plackett-Burman runs of the study's Table 3 and compare them, run by run and in the ANOVA, with the study's "
+               "run only the 20 Plackett-Burman runs of the study's Table 3 and compare them, run by run and in the "
+               "ANOVA, with the study's "
                "Tables 3 and 4 (report in the output folder)");
   app.add_flag("--quiet", quiet, "no progress line on stderr");
   CLI11_PARSE(app, argc, argv);
@@ -381,7 +404,9 @@ int main(int argc, char** argv) {
     fs::create_directories(out);
     runner run(fidelity, out, jobs, quiet);
     const auto clock_start = std::chrono::steady_clock::now();
-    const tilth::study::calibration_evaluator evaluate = [&](const std::vector<calibration_run>& runs) { return run(runs); };
+    const tilth::study::calibration_evaluator evaluate = [&](const std::vector<calibration_run>& runs) {
+      return run(runs);
+    };
 
     run.plan(reproduce_screening ? 20 : 20 + 6 + 17 + 1);
     run.stage("screening");
@@ -392,12 +417,15 @@ int main(int argc, char** argv) {
       run.finish_line();
       const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
       tilth::study::report rep("The study's Plackett-Burman screening, reproduced");
-      rep.paragraph("tilth-calibrate-straw --reproduce-screening, fidelity " + fidelity.summary + ". The 20 runs of the study's Table 3 at the "
-                    "Table 2 levels; seed " + std::to_string(settings.seed) + "; " + std::to_string(run.simulated()) + " runs simulated, " +
+      rep.paragraph("tilth-calibrate-straw --reproduce-screening, fidelity " + fidelity.summary +
+                    ". The 20 runs of the study's Table 3 at the "
+                    "Table 2 levels; seed " +
+                    std::to_string(settings.seed) + "; " + std::to_string(run.simulated()) + " runs simulated, " +
                     std::to_string(run.reused()) + " reused; wall time " + fixed(wall, 0) + " s.");
       report_comparison(rep, versus, settings.significance, out);
       write_csv(out / "screening_anova.csv", anova_header(), anova_rows(r.screening.anova));
-      rep.table(anova_header(), anova_rows(r.screening.anova), "tilth's screening ANOVA (linear model of the 12 factors)");
+      rep.table(anova_header(), anova_rows(r.screening.anova),
+                "tilth's screening ANOVA (linear model of the 12 factors)");
       rep.paragraph(fit_summary(r.screening.anova));
       tilth::study::pareto_plot(r.screening.anova, out / "pareto.png", "Pareto chart of the screened effects (|t|)");
       rep.figure("pareto.png", "Pareto chart of the screening effects with the t limit");
@@ -409,20 +437,26 @@ int main(int argc, char** argv) {
       j["significant"] = versus.ours;
       j["study_significant"] = versus.theirs;
       j["same_significant_set"] = versus.same_significant_set;
-      j["loads_N"] = std::vector<double>(r.screening.response.data(), r.screening.response.data() + r.screening.response.size());
+      j["loads_N"] =
+          std::vector<double>(r.screening.response.data(), r.screening.response.data() + r.screening.response.size());
       j["study_loads_N"] = tilth::study::screening_loads;
       j["wall_time_s"] = wall;
       tilth::io::write_file_atomically(out / "screening.json", [&](std::ostream& o) { o << j.dump(2) << '\n'; });
       std::printf("run  tilth (N)  study (N)  difference\n");
-      for (const auto& row : versus.runs) std::printf("%3s  %9s  %9s  %10s\n", row[0].c_str(), row[1].c_str(), row[2].c_str(), row[3].c_str());
-      std::printf("Pearson r %.3f, mean absolute relative difference %.1f %%\nsignificant (p < %g): tilth %s; study %s\n", versus.pearson_r,
-                  100.0 * versus.mean_abs_relative_difference, settings.significance, versus.ours.c_str(), versus.theirs.c_str());
+      for (const auto& row : versus.runs)
+        std::printf("%3s  %9s  %9s  %10s\n", row[0].c_str(), row[1].c_str(), row[2].c_str(), row[3].c_str());
+      std::printf(
+          "Pearson r %.3f, mean absolute relative difference %.1f %%\nsignificant (p < %g): tilth %s; study %s\n",
+          versus.pearson_r, 100.0 * versus.mean_abs_relative_difference, settings.significance, versus.ours.c_str(),
+          versus.theirs.c_str());
       std::fprintf(stderr, "tilth-calibrate-straw: report in %s\n", (out / "report.html").string().c_str());
       return 0;
     }
     run.stage("steepest path");
     r.path = tilth::study::run_path(settings, r.screening, evaluate);
-    const int surface_runs = static_cast<int>(tilth::doe::box_behnken(std::max<int>(3, static_cast<int>(r.path.factors.size())), settings.centre_points).rows());
+    const int surface_runs = static_cast<int>(
+        tilth::doe::box_behnken(std::max<int>(3, static_cast<int>(r.path.factors.size())), settings.centre_points)
+            .rows());
     run.plan(20 + static_cast<int>(r.path.points.size()) + surface_runs + 1);
     run.stage("Box-Behnken");
     r.surface = tilth::study::run_surface(settings, r.screening, r.path, evaluate);
@@ -435,35 +469,45 @@ int main(int argc, char** argv) {
     auto name_of = [&](int f) { return std::string(factors[static_cast<std::size_t>(f)].name); };
     std::string significant_names;
     for (int f : r.screening.significant) significant_names += (significant_names.empty() ? "" : ", ") + name_of(f);
-    if (significant_names.empty()) significant_names = "none (the path uses the largest |t|: " + name_of(r.screening.ranking.front()) + ")";
+    if (significant_names.empty())
+      significant_names = "none (the path uses the largest |t|: " + name_of(r.screening.ranking.front()) + ")";
 
     // ---- tables (CSV and report) ----
     tilth::study::report rep("Straw bond calibration against the axial compression test");
-    rep.paragraph("tilth-calibrate-straw, fidelity " + fidelity.summary + ". Target critical load " + sci(settings.target, 5) +
-                  " N (the study's experiment). Seed " + std::to_string(settings.seed) + ", " + std::to_string(jobs) + " jobs; " +
-                  std::to_string(run.simulated()) + " runs simulated (" + fixed(run.simulated_seconds(), 0) + " s of simulation), " +
-                  std::to_string(run.reused()) + " reused from an earlier run; wall time " + fixed(wall, 0) + " s.");
+    rep.paragraph("tilth-calibrate-straw, fidelity " + fidelity.summary + ". Target critical load " +
+                  sci(settings.target, 5) + " N (the study's experiment). Seed " + std::to_string(settings.seed) +
+                  ", " + std::to_string(jobs) + " jobs; " + std::to_string(run.simulated()) + " runs simulated (" +
+                  fixed(run.simulated_seconds(), 0) + " s of simulation), " + std::to_string(run.reused()) +
+                  " reused from an earlier run; wall time " + fixed(wall, 0) + " s.");
     rep.heading("Result");
     {
       std::vector<std::vector<std::string>> rows;
       for (std::size_t j = 0; j < r.surface.factors.size(); ++j) {
         const auto& f = factors[static_cast<std::size_t>(r.surface.factors[j])];
-        rows.push_back({f.name, f.meaning, sci(r.optimum.bonds.*f.member, 4), f.unit, r.surface.padded[j] ? "padding (not significant)" : "significant"});
+        rows.push_back({f.name, f.meaning, sci(r.optimum.bonds.*f.member, 4), f.unit,
+                        r.surface.padded[j] ? "padding (not significant)" : "significant"});
       }
-      rep.table({"factor", "meaning", "calibrated value", "unit", "role"}, rows, "Calibrated parameters (the others at the centre of Table 2)");
-      rep.paragraph("Verification run at the optimum: simulated critical load " + fixed(r.optimum.simulated, 2) + " N, predicted " +
-                    fixed(r.optimum.predicted, 2) + " N; relative error against " + sci(settings.target, 5) + " N: " +
-                    fixed(100.0 * r.optimum.relative_error, 2) + " % (the study's δ = (F_P − F_S)/F_P)." +
-                    (r.optimum.inside_range ? "" : " The target lies outside the loads the Box-Behnken design saw: the optimum is the design region's nearest approach."));
+      rep.table({"factor", "meaning", "calibrated value", "unit", "role"}, rows,
+                "Calibrated parameters (the others at the centre of Table 2)");
+      rep.paragraph("Verification run at the optimum: simulated critical load " + fixed(r.optimum.simulated, 2) +
+                    " N, predicted " + fixed(r.optimum.predicted, 2) + " N; relative error against " +
+                    sci(settings.target, 5) + " N: " + fixed(100.0 * r.optimum.relative_error, 2) +
+                    " % (the study's δ = (F_P − F_S)/F_P)." +
+                    (r.optimum.inside_range ? ""
+                                            : " The target lies outside the loads the Box-Behnken design saw: the "
+                                              "optimum is the design region's nearest approach."));
     }
     rep.heading("1. Plackett-Burman screening");
     {
       std::vector<std::vector<std::string>> rows;
       for (int f = 0; f < 12; ++f)
-        rows.push_back({factors[static_cast<std::size_t>(f)].name, factors[static_cast<std::size_t>(f)].meaning, sci(factors[static_cast<std::size_t>(f)].low),
-                        sci(0.5 * (factors[static_cast<std::size_t>(f)].low + factors[static_cast<std::size_t>(f)].high)),
-                        sci(factors[static_cast<std::size_t>(f)].high), factors[static_cast<std::size_t>(f)].unit});
-      rep.table({"factor", "meaning", "low (−1)", "centre", "high (+1)", "unit"}, rows, "Factors and levels (the study's Table 2)");
+        rows.push_back(
+            {factors[static_cast<std::size_t>(f)].name, factors[static_cast<std::size_t>(f)].meaning,
+             sci(factors[static_cast<std::size_t>(f)].low),
+             sci(0.5 * (factors[static_cast<std::size_t>(f)].low + factors[static_cast<std::size_t>(f)].high)),
+             sci(factors[static_cast<std::size_t>(f)].high), factors[static_cast<std::size_t>(f)].unit});
+      rep.table({"factor", "meaning", "low (−1)", "centre", "high (+1)", "unit"}, rows,
+                "Factors and levels (the study's Table 2)");
     }
     {
       std::vector<std::string> header{"run"};
@@ -477,11 +521,12 @@ int main(int argc, char** argv) {
         rows.push_back(row);
       }
       write_csv(out / "screening.csv", header, rows);
-      rep.table(header, rows, "Screening design and results (cf. the study's Table 3; 7 dummy columns carry the residual)");
+      rep.table(header, rows,
+                "Screening design and results (cf. the study's Table 3; 7 dummy columns carry the residual)");
       write_csv(out / "screening_anova.csv", anova_header(), anova_rows(r.screening.anova));
       rep.table(anova_header(), anova_rows(r.screening.anova), "Significance of the screened factors (cf. Table 4)");
-      rep.paragraph(fit_summary(r.screening.anova) + " Significant at p < " + sci(settings.significance, 3) + ": " + significant_names +
-                    " (the study found A3, B3, A1).");
+      rep.paragraph(fit_summary(r.screening.anova) + " Significant at p < " + sci(settings.significance, 3) + ": " +
+                    significant_names + " (the study found A3, B3, A1).");
       tilth::study::pareto_plot(r.screening.anova, out / "pareto.png", "Pareto chart of the screened effects (|t|)");
       rep.figure("pareto.png", "Pareto chart of the screening effects with the t limit");
     }
@@ -502,7 +547,8 @@ int main(int argc, char** argv) {
       }
       write_csv(out / "path.csv", header, rows);
       std::string direction = r.path.descent ? "descent" : "ascent";
-      rep.paragraph("Path of steepest " + direction + " from the design centre (step 0), the leading factor moving " + sci(settings.path_step, 3) +
+      rep.paragraph("Path of steepest " + direction + " from the design centre (step 0), the leading factor moving " +
+                    sci(settings.path_step, 3) +
                     " coded units per step, the others in proportion to their coefficients; it " +
                     (r.path.crossed ? "crossed the target." : "did not reach the target within the steps allowed."));
       rep.table(header, rows, "Steepest path (cf. Table 5)");
@@ -517,24 +563,29 @@ int main(int argc, char** argv) {
       for (Eigen::Index k = 0; k < r.surface.design.rows(); ++k) {
         std::vector<std::string> row{std::to_string(k + 1)};
         for (Eigen::Index j = 0; j < r.surface.design.cols(); ++j) row.push_back(fixed(r.surface.design(k, j), 0));
-        for (int f : r.surface.factors) row.push_back(sci(r.surface.runs[static_cast<std::size_t>(k)].bonds.*factors[static_cast<std::size_t>(f)].member, 4));
+        for (int f : r.surface.factors)
+          row.push_back(
+              sci(r.surface.runs[static_cast<std::size_t>(k)].bonds.*factors[static_cast<std::size_t>(f)].member, 4));
         row.push_back(fixed(r.surface.response[k], 2));
         rows.push_back(row);
       }
       write_csv(out / "surface.csv", header, rows);
       std::vector<std::vector<std::string>> levels;
       for (std::size_t j = 0; j < r.surface.levels.size(); ++j)
-        levels.push_back({r.surface.levels[j].name, sci(r.surface.levels[j].low), sci(r.surface.levels[j].to_actual(0.0)), sci(r.surface.levels[j].high),
+        levels.push_back({r.surface.levels[j].name, sci(r.surface.levels[j].low),
+                          sci(r.surface.levels[j].to_actual(0.0)), sci(r.surface.levels[j].high),
                           r.surface.padded[j] ? "padding: centre ± path step" : "path steps best − 1, best, best + 1"});
       rep.table({"factor", "low (−1)", "centre (0)", "high (+1)", "from"}, levels, "Box-Behnken levels");
       rep.table(header, rows, "Box-Behnken design and results");
       write_csv(out / "surface_anova.csv", anova_header(), anova_rows(r.surface.anova));
-      rep.table(anova_header(), anova_rows(r.surface.anova), "ANOVA of the quadratic model, with lack of fit against pure error");
+      rep.table(anova_header(), anova_rows(r.surface.anova),
+                "ANOVA of the quadratic model, with lack of fit against pure error");
       rep.paragraph(fit_summary(r.surface.anova));
       const auto actual = tilth::doe::actual_coefficients(r.surface.anova, r.surface.terms, r.surface.levels);
       std::string equation = "Critical load (N) = ";
       for (std::size_t k = 0; k < actual.size(); ++k)
-        equation += (k ? (actual[k].coefficient < 0 ? " − " : " + ") : (actual[k].coefficient < 0 ? "−" : "")) + sci(std::abs(actual[k].coefficient), 5) +
+        equation += (k ? (actual[k].coefficient < 0 ? " − " : " + ") : (actual[k].coefficient < 0 ? "−" : "")) +
+                    sci(std::abs(actual[k].coefficient), 5) +
                     (actual[k].term == "Intercept" ? "" : " " + actual[k].term);
       rep.paragraph("In actual units (N/m³, Pa): " + equation);
       const tilth::doe::fitted_response fit{"critical load", r.surface.terms, r.surface.anova.coefficients};
@@ -552,7 +603,10 @@ int main(int argc, char** argv) {
         if (term.factors.size() != 2 || term.factors[0] == term.factors[1]) continue;
         const double p = r.surface.anova.terms[t].p_value.value_or(1.0);
         if (p < settings.significance) pairs.emplace_back(term.factors[0], term.factors[1]);
-        if (p < smallest_p) { smallest_p = p; strongest = {term.factors[0], term.factors[1]}; }
+        if (p < smallest_p) {
+          smallest_p = p;
+          strongest = {term.factors[0], term.factors[1]};
+        }
       }
       const bool none_significant = pairs.empty();
       if (none_significant && k >= 2) pairs.push_back(strongest);
@@ -560,10 +614,13 @@ int main(int argc, char** argv) {
         const auto& la = r.surface.levels[static_cast<std::size_t>(a)];
         const auto& lb = r.surface.levels[static_cast<std::size_t>(b)];
         const std::string png = "contour_" + la.name + "_" + lb.name + ".png";
-        tilth::study::contour_plot(fit, r.optimum.coded, a, b, la.name, lb.name, {la.centre(), la.half_range()}, {lb.centre(), lb.half_range()}, out / png,
-                                "critical load (N): " + la.name + " x " + lb.name + ", others at the optimum", settings.target);
+        tilth::study::contour_plot(fit, r.optimum.coded, a, b, la.name, lb.name, {la.centre(), la.half_range()},
+                                   {lb.centre(), lb.half_range()}, out / png,
+                                   "critical load (N): " + la.name + " x " + lb.name + ", others at the optimum",
+                                   settings.target);
         rep.figure(png, "Contours of the fitted critical load over " + la.name + " and " + lb.name +
-                            (none_significant ? " (no interaction significant; the strongest shown)" : " (significant interaction)") +
+                            (none_significant ? " (no interaction significant; the strongest shown)"
+                                              : " (significant interaction)") +
                             "; white: the target load");
       }
     }
@@ -572,32 +629,42 @@ int main(int argc, char** argv) {
       std::vector<std::vector<std::string>> rows;
       for (const auto& f : factors) rows.push_back({f.name, f.meaning, sci(r.optimum.bonds.*f.member, 4), f.unit});
       rep.table({"parameter", "meaning", "value", "unit"}, rows, "All 12 bond parameters at the optimum");
-      rep.paragraph("Predicted " + fixed(r.optimum.predicted, 2) + " N; simulated " + fixed(r.optimum.simulated, 2) + " N; target " +
-                    sci(settings.target, 5) + " N; relative error " + fixed(100.0 * r.optimum.relative_error, 2) + " %.");
+      rep.paragraph("Predicted " + fixed(r.optimum.predicted, 2) + " N; simulated " + fixed(r.optimum.simulated, 2) +
+                    " N; target " + sci(settings.target, 5) + " N; relative error " +
+                    fixed(100.0 * r.optimum.relative_error, 2) + " %.");
     }
     // Curves: every screening run, the path, and the verification.
     {
       std::ostringstream script;
-      script << "set datafile separator ','\nset xlabel 'plate displacement (mm)'\nset ylabel 'force (N)'\nset grid\nset key top left\n"
+      script << "set datafile separator ','\nset xlabel 'plate displacement (mm)'\nset ylabel 'force (N)'\nset "
+                "grid\nset key top left\n"
              << "set title 'Simulated force-displacement curves'\nplot ";
       for (const auto& x : r.screening.runs)
-        script << tilth::study::gnuplot_string(run.curve_path(x).string()) << " every ::1 using ($1*1000):2 with lines lw 1 lc rgb '#bbbbbb' "
+        script << tilth::study::gnuplot_string(run.curve_path(x).string())
+               << " every ::1 using ($1*1000):2 with lines lw 1 lc rgb '#bbbbbb' "
                << (&x == &r.screening.runs.front() ? "title 'screening runs'" : "notitle") << ", ";
       for (const auto& p : r.path.points)
-        script << tilth::study::gnuplot_string(run.curve_path(p.run).string()) << " every ::1 using ($1*1000):2 with lines lw 1.5 lc rgb '#1f78b4' "
+        script << tilth::study::gnuplot_string(run.curve_path(p.run).string())
+               << " every ::1 using ($1*1000):2 with lines lw 1.5 lc rgb '#1f78b4' "
                << (&p == &r.path.points.front() ? "title 'path steps'" : "notitle") << ", ";
       const calibration_run verification{"verification", 1, r.optimum.bonds, 0};
-      script << tilth::study::gnuplot_string(run.curve_path(verification).string()) << " every ::1 using ($1*1000):2 with lines lw 3 lc rgb '#e31a1c' title 'verification at the optimum', "
+      script << tilth::study::gnuplot_string(run.curve_path(verification).string())
+             << " every ::1 using ($1*1000):2 with lines lw 3 lc rgb '#e31a1c' title 'verification at the optimum', "
              << settings.target << " with lines dt 2 lc rgb 'black' title 'target'";
       tilth::study::plot_png(out / "curves.png", script.str());
       rep.figure("curves.png", "Force-displacement curves: screening runs, steepest path, verification at the optimum");
     }
     rep.heading("Method");
-    rep.paragraph("Critical load: the force-displacement curve smoothed over 0.05 mm, its first peak above 5 N followed by a 1 % drop "
-                  "(the yield; runs stop there). Each run is its own specimen (pulp fill seeded from the seed, the stage and the run), so "
-                  "the centre replicates give the pure error. Factors off the path stay at the centre of their Table 2 range (the study "
-                  "held C2 at 3.0e7 Pa, 0.5e7 below that centre). No bond damping (as EDEM); the time step and the plate speed are the "
-                  "converged ones (tilth-straw-compression --check-convergence).");
+    rep.paragraph(
+        "Critical load: the force-displacement curve smoothed over 0.05 mm, its first peak above 5 N followed by a 1 % "
+        "drop "
+        "(the yield; runs stop there). Each run is its own specimen (pulp fill seeded from the seed, the stage and the "
+        "run), so "
+        "the centre replicates give the pure error. Factors off the path stay at the centre of their Table 2 range "
+        "(the study "
+        "held C2 at 3.0e7 Pa, 0.5e7 below that centre). No bond damping (as EDEM); the time step and the plate speed "
+        "are the "
+        "converged ones (tilth-straw-compression --check-convergence).");
     rep.write(out, "report");
 
     nlohmann::ordered_json j;
@@ -617,7 +684,8 @@ int main(int argc, char** argv) {
     j["wall_time_s"] = wall;
     tilth::io::write_file_atomically(out / "calibration.json", [&](std::ostream& o) { o << j.dump(2) << '\n'; });
     std::cout << j.dump(2) << '\n';
-    std::fprintf(stderr, "tilth-calibrate-straw: report in %s and %s\n", (out / "report.md").string().c_str(), (out / "report.html").string().c_str());
+    std::fprintf(stderr, "tilth-calibrate-straw: report in %s and %s\n", (out / "report.md").string().c_str(),
+                 (out / "report.html").string().c_str());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%stilth-calibrate-straw: %s\n", progress_line_open ? "\n" : "", e.what());
     return 2;

@@ -73,8 +73,8 @@ std::map<std::string, doe::factor_levels> read_levels(const std::string& path) {
   return out;
 }
 
-std::vector<doe::factor_levels> levels_for(const std::map<std::string, doe::factor_levels>& all, const std::vector<std::string>& names,
-                                           const std::string& path) {
+std::vector<doe::factor_levels> levels_for(const std::map<std::string, doe::factor_levels>& all,
+                                           const std::vector<std::string>& names, const std::string& path) {
   std::vector<doe::factor_levels> out;
   for (const auto& n : names) {
     const auto it = all.find(n);
@@ -95,7 +95,8 @@ bool ignored_column(const std::string& name) {
   return name == "run" || name == "std_order" || (name.size() > 7 && name.substr(name.size() - 7) == "_actual");
 }
 
-runs_data read_runs(const std::string& path, const std::string& response, const std::vector<std::string>& factor_columns) {
+runs_data read_runs(const std::string& path, const std::string& response,
+                    const std::vector<std::string>& factor_columns) {
   const auto t = tilth::io::csv_table::read(path);
   const auto cr = t.column(response);
   runs_data d;
@@ -114,7 +115,9 @@ runs_data read_runs(const std::string& path, const std::string& response, const 
   for (std::size_t r = 0; r < t.rows(); ++r) {
     for (std::size_t k = 0; k < columns.size(); ++k) {
       const double v = t.number(r, columns[k]);
-      if (std::abs(v) > 10.0) t.fail(r, columns[k], number(v) + " is not a coded level (expected within [-10, 10]; give coded values, not actual ones)");
+      if (std::abs(v) > 10.0)
+        t.fail(r, columns[k],
+               number(v) + " is not a coded level (expected within [-10, 10]; give coded values, not actual ones)");
       d.design(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(k)) = v;
     }
     d.response[static_cast<Eigen::Index>(r)] = t.number(r, cr);
@@ -122,12 +125,14 @@ runs_data read_runs(const std::string& path, const std::string& response, const 
   for (std::size_t k = 0; k < columns.size(); ++k) {
     const auto col = d.design.col(static_cast<Eigen::Index>(k));
     if (col.maxCoeff() == col.minCoeff())
-      throw input_error(path + ": column '" + d.factors[k] + "' is constant (" + number(col[0]) + " in every row): it is not a factor");
+      throw input_error(path + ": column '" + d.factors[k] + "' is constant (" + number(col[0]) +
+                        " in every row): it is not a factor");
   }
   return d;
 }
 
-std::vector<doe::model_term> model_for(const std::string& model, const std::string& terms_text, const std::vector<std::string>& names) {
+std::vector<doe::model_term> model_for(const std::string& model, const std::string& terms_text,
+                                       const std::vector<std::string>& names) {
   if (!terms_text.empty()) {
     std::vector<doe::model_term> terms;
     for (const auto& t : split_list(terms_text)) terms.push_back(doe::parse_term(t, names));
@@ -196,44 +201,54 @@ void print_anova(const doe::anova_table& a, const std::string& response) {
   line(a.cor_total);
   std::printf("\nStd. Dev. %-12s R²           %.4f\n", cell(a.std_dev, 5).c_str(), a.r2);
   std::printf("Mean      %-12s Adjusted R²  %.4f\n", cell(a.mean, 6).c_str(), a.adj_r2);
-  std::printf("C.V. %%    %-12s Predicted R² %s\n", cell(a.cv_percent, 4).c_str(), a.pred_r2 ? cell(a.pred_r2, 4, true).c_str() : "n/a");
+  std::printf("C.V. %%    %-12s Predicted R² %s\n", cell(a.cv_percent, 4).c_str(),
+              a.pred_r2 ? cell(a.pred_r2, 4, true).c_str() : "n/a");
   std::printf("                       Adeq Precision %.4f\n", a.adeq_precision);
   std::printf("\nCoefficients in coded units (t limit %s)\n\n", a.t_limit ? cell(a.t_limit, 6).c_str() : "n/a");
-  std::printf("%-14s %14s %12s %12s %12s %9s\n", "Term", "Estimate", "Std. Error", "95% CI low", "95% CI high", "t value");
+  std::printf("%-14s %14s %12s %12s %12s %9s\n", "Term", "Estimate", "Std. Error", "95% CI low", "95% CI high",
+              "t value");
   std::printf("%-14s %14s\n", "Intercept", cell(a.intercept, 6).c_str());
   for (const auto& t : a.terms)
-    std::printf("%-14s %14s %12s %12s %12s %9s\n", t.source.c_str(), cell(t.coefficient, 6).c_str(), cell(t.standard_error, 5).c_str(),
-                cell(t.ci_low, 5).c_str(), cell(t.ci_high, 5).c_str(), cell(t.t_value, 4).c_str());
+    std::printf("%-14s %14s %12s %12s %12s %9s\n", t.source.c_str(), cell(t.coefficient, 6).c_str(),
+                cell(t.standard_error, 5).c_str(), cell(t.ci_low, 5).c_str(), cell(t.ci_high, 5).c_str(),
+                cell(t.t_value, 4).c_str());
 }
 
 void pareto_plot(const doe::anova_table& a, const std::string& png) {
-  if (!tilth::study::pareto_plot(a, png)) std::fprintf(stderr, "tilth-doe: gnuplot not available; wrote %s.gp and %s.dat\n", png.c_str(), png.c_str());
+  if (!tilth::study::pareto_plot(a, png))
+    std::fprintf(stderr, "tilth-doe: gnuplot not available; wrote %s.gp and %s.dat\n", png.c_str(), png.c_str());
 }
 
 // ---- subcommands ----
 int run_design(const std::string& kind, int factors, int runs, int centre, const std::string& alpha, int fraction,
-               const std::string& names_text, const std::string& levels_path, bool dummies, std::optional<std::uint64_t> seed) {
+               const std::string& names_text, const std::string& levels_path, bool dummies,
+               std::optional<std::uint64_t> seed) {
   doe::design_matrix d;
   std::vector<std::string> names = names_text.empty() ? doe::default_factor_names(factors) : split_list(names_text);
   if (static_cast<int>(names.size()) != factors)
-    throw tilth::parameter_error("--names", std::to_string(names.size()) + " names", "one name per factor (" + std::to_string(factors) + ")");
+    throw tilth::parameter_error("--names", std::to_string(names.size()) + " names",
+                                 "one name per factor (" + std::to_string(factors) + ")");
   std::vector<std::string> columns = names;
   std::string comment;
   if (kind == "pb") {
     d = doe::plackett_burman_for(factors, runs);
-    if (dummies) columns = doe::plackett_burman_column_names(names, static_cast<int>(d.rows()));
-    else d = d.leftCols(factors).eval();
+    if (dummies)
+      columns = doe::plackett_burman_column_names(names, static_cast<int>(d.rows()));
+    else
+      d = d.leftCols(factors).eval();
   } else if (kind == "bbd") {
     d = doe::box_behnken(factors, centre >= 0 ? centre : doe::default_box_behnken_centre_points(factors));
   } else if (kind == "ccd") {
-    const auto a = alpha == "face" ? doe::axial_distance::face_centred
-                 : alpha == "inscribed" ? doe::axial_distance::inscribed : doe::axial_distance::rotatable;
+    const auto a = alpha == "face"        ? doe::axial_distance::face_centred
+                   : alpha == "inscribed" ? doe::axial_distance::inscribed
+                                          : doe::axial_distance::rotatable;
     d = doe::central_composite(factors, centre >= 0 ? centre : (factors == 2 ? 5 : 6), a);
   } else {
     const auto f = doe::fractional_factorial(factors, fraction);
     d = f.design;
     if (fraction > 0) {
-      comment = "# 2^(" + std::to_string(factors) + "-" + std::to_string(fraction) + ") resolution " + std::to_string(f.resolution) + ", generators";
+      comment = "# 2^(" + std::to_string(factors) + "-" + std::to_string(fraction) + ") resolution " +
+                std::to_string(f.resolution) + ", generators";
       for (const auto& g : f.generators) comment += " " + g;
       comment += " (letters are factor positions)";
     }
@@ -253,20 +268,23 @@ int run_design(const std::string& kind, int factors, int runs, int centre, const
     const Eigen::Index r = order[static_cast<std::size_t>(i)];
     std::string line = std::to_string(i + 1);
     for (Eigen::Index c = 0; c < d.cols(); ++c) line.append(1, ',').append(number(d(r, c)));
-    for (std::size_t f = 0; f < levels.size(); ++f) line.append(1, ',').append(number(levels[f].to_actual(d(r, static_cast<Eigen::Index>(f)))));
+    for (std::size_t f = 0; f < levels.size(); ++f)
+      line.append(1, ',').append(number(levels[f].to_actual(d(r, static_cast<Eigen::Index>(f)))));
     if (seed) line.append(1, ',').append(std::to_string(r + 1));
     std::printf("%s\n", line.c_str());
   }
   return 0;
 }
 
-int run_analyze(const std::string& input, const std::string& response, const std::string& model, const std::string& terms_text,
-                const std::string& factor_columns, const std::string& levels_path, bool as_json, const std::string& pareto) {
+int run_analyze(const std::string& input, const std::string& response, const std::string& model,
+                const std::string& terms_text, const std::string& factor_columns, const std::string& levels_path,
+                bool as_json, const std::string& pareto) {
   const runs_data d = read_runs(input, response, split_list(factor_columns));
   const auto terms = model_for(model, terms_text, d.factors);
   const auto a = fit(d, terms, input);
   std::vector<doe::actual_coefficient> actual;
-  if (!levels_path.empty()) actual = doe::actual_coefficients(a, terms, levels_for(read_levels(levels_path), d.factors, levels_path));
+  if (!levels_path.empty())
+    actual = doe::actual_coefficients(a, terms, levels_for(read_levels(levels_path), d.factors, levels_path));
   if (!pareto.empty()) pareto_plot(a, pareto);
   if (as_json) {
     json j;
@@ -290,28 +308,33 @@ int run_analyze(const std::string& input, const std::string& response, const std
     if (!actual.empty()) {
       j["actual_coefficients"] = json::array();
       for (const auto& c : actual)
-        j["actual_coefficients"].push_back({{"term", c.term}, {"coefficient", c.coefficient}, {"standard_error", optional_number(c.standard_error)},
-                                            {"ci_low", optional_number(c.ci_low)}, {"ci_high", optional_number(c.ci_high)}});
+        j["actual_coefficients"].push_back({{"term", c.term},
+                                            {"coefficient", c.coefficient},
+                                            {"standard_error", optional_number(c.standard_error)},
+                                            {"ci_low", optional_number(c.ci_low)},
+                                            {"ci_high", optional_number(c.ci_high)}});
     }
     std::cout << j.dump(2) << '\n';
     return 0;
   }
   print_anova(a, response);
   if (!actual.empty()) {
-    std::printf("\nFinal equation in terms of actual factors (log-scale factors enter as ln):\n\n%s =\n", response.c_str());
+    std::printf("\nFinal equation in terms of actual factors (log-scale factors enter as ln):\n\n%s =\n",
+                response.c_str());
     for (const auto& c : actual)
-      std::printf("  %+16.8g %s%s   (s.e. %s)\n", c.coefficient, c.term == "Intercept" ? "" : "* ", c.term == "Intercept" ? "" : c.term.c_str(),
-                  cell(c.standard_error, 4).c_str());
+      std::printf("  %+16.8g %s%s   (s.e. %s)\n", c.coefficient, c.term == "Intercept" ? "" : "* ",
+                  c.term == "Intercept" ? "" : c.term.c_str(), cell(c.standard_error, 4).c_str());
   }
   return 0;
 }
 
-int run_steepest(const std::string& input, const std::string& response, const std::string& path_factors, const std::string& step_text,
-                 int steps, const std::string& levels_path, bool descent) {
+int run_steepest(const std::string& input, const std::string& response, const std::string& path_factors,
+                 const std::string& step_text, int steps, const std::string& levels_path, bool descent) {
   const runs_data d = read_runs(input, response, {});
   const auto a = fit(d, doe::model_terms(static_cast<int>(d.factors.size()), doe::model_kind::linear), input);
   const auto chosen = split_list(path_factors);
-  if (chosen.empty()) throw tilth::parameter_error("--factors", "''", "a comma-separated list of factor columns of " + input);
+  if (chosen.empty())
+    throw tilth::parameter_error("--factors", "''", "a comma-separated list of factor columns of " + input);
   std::vector<std::size_t> index;
   std::vector<double> coefficients;
   for (const auto& name : chosen) {
@@ -340,14 +363,17 @@ int run_steepest(const std::string& input, const std::string& response, const st
   const auto path = doe::steepest_path(coefficients, reference, coded, steps, descent);
   std::string header = "step";
   for (const auto& n : chosen) header.append(1, ',').append(n);
-  for (const auto& n : chosen) if (!levels.empty()) header.append(1, ',').append(n + "_actual");
+  for (const auto& n : chosen)
+    if (!levels.empty()) header.append(1, ',').append(n + "_actual");
   header.append(",predicted_").append(response);
-  std::printf("# %s of the linear model in %zu factors; other factors at their centre; b:", descent ? "steepest descent" : "steepest ascent",
-              d.factors.size());
-  for (std::size_t k = 0; k < chosen.size(); ++k) std::printf(" %s=%s", chosen[k].c_str(), number(coefficients[k]).c_str());
+  std::printf("# %s of the linear model in %zu factors; other factors at their centre; b:",
+              descent ? "steepest descent" : "steepest ascent", d.factors.size());
+  for (std::size_t k = 0; k < chosen.size(); ++k)
+    std::printf(" %s=%s", chosen[k].c_str(), number(coefficients[k]).c_str());
   std::printf("\n%s\n", header.c_str());
   for (int s = 0; s <= steps; ++s) {
-    const std::vector<double> x = s == 0 ? std::vector<double>(chosen.size(), 0.0) : path[static_cast<std::size_t>(s - 1)];
+    const std::vector<double> x =
+        s == 0 ? std::vector<double>(chosen.size(), 0.0) : path[static_cast<std::size_t>(s - 1)];
     double y = a.intercept;
     for (std::size_t k = 0; k < chosen.size(); ++k) y += coefficients[k] * x[k];
     std::string line = std::to_string(s);
@@ -359,9 +385,10 @@ int run_steepest(const std::string& input, const std::string& response, const st
   return 0;
 }
 
-int run_optimize(const std::string& input, const std::string& response, const std::string& model, const std::string& terms_text,
-                 const std::string& factor_columns, std::optional<double> target, bool maximize, bool minimize, std::optional<double> lower,
-                 std::optional<double> upper, const std::string& levels_path, int solutions, int starts, std::uint64_t seed, bool as_json) {
+int run_optimize(const std::string& input, const std::string& response, const std::string& model,
+                 const std::string& terms_text, const std::string& factor_columns, std::optional<double> target,
+                 bool maximize, bool minimize, std::optional<double> lower, std::optional<double> upper,
+                 const std::string& levels_path, int solutions, int starts, std::uint64_t seed, bool as_json) {
   if (static_cast<int>(target.has_value()) + static_cast<int>(maximize) + static_cast<int>(minimize) != 1)
     throw tilth::parameter_error("goal", "none or several", "exactly one of --target T, --maximize, --minimize");
   const runs_data d = read_runs(input, response, split_list(factor_columns));
@@ -395,7 +422,8 @@ int run_optimize(const std::string& input, const std::string& response, const st
     for (const auto& s : found) {
       json sj, coded, actual;
       for (std::size_t f = 0; f < d.factors.size(); ++f) coded[d.factors[f]] = s.coded[static_cast<Eigen::Index>(f)];
-      for (std::size_t f = 0; f < levels.size(); ++f) actual[d.factors[f]] = levels[f].to_actual(s.coded[static_cast<Eigen::Index>(f)]);
+      for (std::size_t f = 0; f < levels.size(); ++f)
+        actual[d.factors[f]] = levels[f].to_actual(s.coded[static_cast<Eigen::Index>(f)]);
       sj["coded"] = coded;
       sj["actual"] = levels.empty() ? json(nullptr) : actual;
       sj["predicted"] = s.responses[0];
@@ -405,8 +433,10 @@ int run_optimize(const std::string& input, const std::string& response, const st
     std::cout << j.dump(2) << '\n';
     return 0;
   }
-  std::printf("Optimisation of %s (%s; desirability range [%s, %s]) in the coded box [-1, 1]^%zu, %zu distinct solutions\n\n",
-              response.c_str(), goal_text.c_str(), number(goal.lower).c_str(), number(goal.upper).c_str(), d.factors.size(), found.size());
+  std::printf(
+      "Optimisation of %s (%s; desirability range [%s, %s]) in the coded box [-1, 1]^%zu, %zu distinct solutions\n\n",
+      response.c_str(), goal_text.c_str(), number(goal.lower).c_str(), number(goal.upper).c_str(), d.factors.size(),
+      found.size());
   std::string header = "solution";
   for (const auto& f : d.factors) header.append(1, ',').append(f);
   for (const auto& l : levels) header.append(1, ',').append(l.name + "_actual");
@@ -415,7 +445,8 @@ int run_optimize(const std::string& input, const std::string& response, const st
   for (std::size_t i = 0; i < found.size(); ++i) {
     std::string line = std::to_string(i + 1);
     for (Eigen::Index f = 0; f < found[i].coded.size(); ++f) line.append(1, ',').append(number(found[i].coded[f]));
-    for (std::size_t f = 0; f < levels.size(); ++f) line.append(1, ',').append(number(levels[f].to_actual(found[i].coded[static_cast<Eigen::Index>(f)])));
+    for (std::size_t f = 0; f < levels.size(); ++f)
+      line.append(1, ',').append(number(levels[f].to_actual(found[i].coded[static_cast<Eigen::Index>(f)])));
     line.append(1, ',').append(number(found[i].responses[0]) + "," + number(found[i].desirability));
     std::printf("%s\n", line.c_str());
   }
@@ -425,33 +456,46 @@ int run_optimize(const std::string& input, const std::string& response, const st
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"tilth-doe: design of experiments and response surfaces (designs, ANOVA as Design-Expert reports it, "
-               "steepest ascent, optimisation). Bad input: one error line, exit status 2."};
+  CLI::App app{
+      "tilth-doe: design of experiments and response surfaces (designs, ANOVA as Design-Expert reports it, "
+      "steepest ascent, optimisation). Bad input: one error line, exit status 2."};
   app.require_subcommand(1);
 
-  auto* design = app.add_subcommand("design", "print a coded design as CSV: run,<factors>[,<factor>_actual...][,std_order]");
+  auto* design =
+      app.add_subcommand("design", "print a coded design as CSV: run,<factors>[,<factor>_actual...][,std_order]");
   std::string kind;
   int factors = 0, runs = 0, centre = -1, fraction = 0;
   std::string alpha = "rotatable", names, levels_path;
   bool dummies = false;
   std::uint64_t seed = 0;
-  design->add_option("kind", kind, "pb | bbd | ccd | factorial")->required()->check(CLI::IsMember({"pb", "bbd", "ccd", "factorial"}));
+  design->add_option("kind", kind, "pb | bbd | ccd | factorial")
+      ->required()
+      ->check(CLI::IsMember({"pb", "bbd", "ccd", "factorial"}));
   design->add_option("--factors", factors, "number of factors")->required();
-  design->add_option("--runs", runs, "pb: run count, a multiple of 4 in [8, 48] (default: the smallest above the factors)");
-  design->add_option("--center,--centre", centre, "bbd, ccd: centre points (default bbd 5 for 3-5 factors, 6 for 6-7; ccd 5 for 2, else 6)");
-  design->add_option("--alpha", alpha, "ccd: rotatable | face | inscribed")->check(CLI::IsMember({"rotatable", "face", "inscribed"}));
+  design->add_option("--runs", runs,
+                     "pb: run count, a multiple of 4 in [8, 48] (default: the smallest above the factors)");
+  design->add_option("--center,--centre", centre,
+                     "bbd, ccd: centre points (default bbd 5 for 3-5 factors, 6 for 6-7; ccd 5 for 2, else 6)");
+  design->add_option("--alpha", alpha, "ccd: rotatable | face | inscribed")
+      ->check(CLI::IsMember({"rotatable", "face", "inscribed"}));
   design->add_option("--fraction", fraction, "factorial: p of the 2^(k-p) fraction (default 0, the full factorial)");
   design->add_option("--names", names, "comma-separated factor names (default A, B, C ... without I)");
-  design->add_option("--levels", levels_path, "levels.csv (factor,low,high[,scale linear|log]) to add <factor>_actual columns");
+  design->add_option("--levels", levels_path,
+                     "levels.csv (factor,low,high[,scale linear|log]) to add <factor>_actual columns");
   design->add_flag("--dummies", dummies, "pb: also print the dummy columns dummy_1 ...");
-  auto* seed_option = design->add_option("--randomize", seed, "randomise the run order with this seed (adds std_order)");
+  auto* seed_option =
+      design->add_option("--randomize", seed, "randomise the run order with this seed (adds std_order)");
 
   auto* analyze = app.add_subcommand("analyze", "fit a model to runs.csv and print its ANOVA");
   std::string input, response, model = "linear", terms, factor_columns, pareto;
   bool as_json = false;
-  analyze->add_option("--input", input, "runs.csv: coded factor columns and the response (run, std_order and *_actual ignored)")->required();
+  analyze
+      ->add_option("--input", input,
+                   "runs.csv: coded factor columns and the response (run, std_order and *_actual ignored)")
+      ->required();
   analyze->add_option("--response", response, "response column")->required();
-  analyze->add_option("--model", model, "linear | interaction | quadratic")->check(CLI::IsMember({"linear", "interaction", "quadratic"}));
+  analyze->add_option("--model", model, "linear | interaction | quadratic")
+      ->check(CLI::IsMember({"linear", "interaction", "quadratic"}));
   analyze->add_option("--terms", terms, "explicit model terms, e.g. A,B,A*B,A^2 (overrides --model)");
   analyze->add_option("--factor-columns", factor_columns, "which columns are factors (default: every other column)");
   analyze->add_option("--levels", levels_path, "levels.csv: also print the coefficients in actual units");
@@ -465,7 +509,11 @@ int main(int argc, char** argv) {
   steepest->add_option("--input", input, "runs.csv (screening design and response)")->required();
   steepest->add_option("--response", response, "response column")->required();
   steepest->add_option("--factors", path_factors, "factors on the path, e.g. A3,B3,A1")->required();
-  steepest->add_option("--step", step_text, "FACTOR=VALUE: the reference factor's step (coded units; actual units with --levels, a ratio for log scale)")->required();
+  steepest
+      ->add_option(
+          "--step", step_text,
+          "FACTOR=VALUE: the reference factor's step (coded units; actual units with --levels, a ratio for log scale)")
+      ->required();
   steepest->add_option("--steps", steps, "number of steps")->required();
   steepest->add_option("--levels", levels_path, "levels.csv: step in actual units and actual columns");
   steepest->add_flag("--descent", descent, "descend instead of ascend");
@@ -477,14 +525,17 @@ int main(int argc, char** argv) {
   std::uint64_t optimize_seed = 1;
   optimize->add_option("--input", input, "runs.csv")->required();
   optimize->add_option("--response", response, "response column")->required();
-  optimize->add_option("--model", model, "linear | interaction | quadratic (default quadratic)")->check(CLI::IsMember({"linear", "interaction", "quadratic"}));
+  optimize->add_option("--model", model, "linear | interaction | quadratic (default quadratic)")
+      ->check(CLI::IsMember({"linear", "interaction", "quadratic"}));
   optimize->add_option("--terms", terms, "explicit model terms (overrides --model)");
   optimize->add_option("--factor-columns", factor_columns, "which columns are factors (default: every other column)");
   auto* target_option = optimize->add_option("--target", target_value, "hit this response value");
   optimize->add_flag("--maximize", maximize, "maximise the response");
   optimize->add_flag("--minimize", minimize, "minimise the response");
-  auto* lower_option = optimize->add_option("--lower", lower_value, "desirability lower limit L (default: smallest observed)");
-  auto* upper_option = optimize->add_option("--upper", upper_value, "desirability upper limit U (default: largest observed)");
+  auto* lower_option =
+      optimize->add_option("--lower", lower_value, "desirability lower limit L (default: smallest observed)");
+  auto* upper_option =
+      optimize->add_option("--upper", upper_value, "desirability upper limit U (default: largest observed)");
   optimize->add_option("--levels", levels_path, "levels.csv: also print actual values");
   optimize->add_option("--solutions", solutions, "at most this many distinct solutions (default 5)");
   optimize->add_option("--starts", starts, "random starts of the local search (default 64)");
@@ -496,14 +547,16 @@ int main(int argc, char** argv) {
     if (design->parsed())
       return run_design(kind, factors, runs, centre, alpha, fraction, names, levels_path, dummies,
                         seed_option->count() ? std::optional<std::uint64_t>(seed) : std::nullopt);
-    if (analyze->parsed()) return run_analyze(input, response, model, terms, factor_columns, levels_path, as_json, pareto);
+    if (analyze->parsed())
+      return run_analyze(input, response, model, terms, factor_columns, levels_path, as_json, pareto);
     if (steepest->parsed()) return run_steepest(input, response, path_factors, step_text, steps, levels_path, descent);
     if (optimize->parsed()) {
       if (model == "linear" && !optimize->count("--model")) model = "quadratic";
-      return run_optimize(input, response, model, terms, factor_columns, target_option->count() ? std::optional<double>(target_value) : std::nullopt,
-                          maximize, minimize, lower_option->count() ? std::optional<double>(lower_value) : std::nullopt,
-                          upper_option->count() ? std::optional<double>(upper_value) : std::nullopt, levels_path, solutions, starts,
-                          optimize_seed, as_json);
+      return run_optimize(input, response, model, terms, factor_columns,
+                          target_option->count() ? std::optional<double>(target_value) : std::nullopt, maximize,
+                          minimize, lower_option->count() ? std::optional<double>(lower_value) : std::nullopt,
+                          upper_option->count() ? std::optional<double>(upper_value) : std::nullopt, levels_path,
+                          solutions, starts, optimize_seed, as_json);
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "tilth-doe: %s\n", e.what());

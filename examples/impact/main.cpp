@@ -8,8 +8,9 @@
 #include "tilth/scenario/two_body_impact.hpp"
 
 int main(int argc, char** argv) {
-  CLI::App app{"tilth-impact: one sphere-sphere or sphere-wall impact through the tilth engine; "
-               "prints a JSON object (SI units)"};
+  CLI::App app{
+      "tilth-impact: one sphere-sphere or sphere-wall impact through the tilth engine; "
+      "prints a JSON object (SI units)"};
   tilth::impact_setup s;
   std::string target = "sphere";
   double radius2 = 0, density2 = 0, youngs2 = 0, poisson2 = 0, wall_youngs = 0;
@@ -48,7 +49,8 @@ int main(int argc, char** argv) {
     j["max_normal_force_N"] = r.max_normal_force;
     j["max_overlap_m"] = r.max_overlap;
     j["normal_restitution"] = r.normal_restitution;
-    j["tangential_restitution"] = r.tangential_restitution ? nlohmann::ordered_json(*r.tangential_restitution) : nlohmann::ordered_json(nullptr);
+    j["tangential_restitution"] =
+        r.tangential_restitution ? nlohmann::ordered_json(*r.tangential_restitution) : nlohmann::ordered_json(nullptr);
     j["rebound_angle_deg"] = r.rebound_angle_deg;
     j["angular_velocity_after_rad_s"] = r.angular_velocity_after;
     j["time_step_s"] = r.time_step;

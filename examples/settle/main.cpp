@@ -9,14 +9,15 @@
 #include <vector>
 
 #include "tilth/io/atomic_file.hpp"
-#include "tilth/study/gnuplot.hpp"
-#include "tilth/study/progress_meter.hpp"
 #include "tilth/io/vtk_particles.hpp"
 #include "tilth/scenario/lattice_benchmark.hpp"
+#include "tilth/study/gnuplot.hpp"
+#include "tilth/study/progress_meter.hpp"
 
 int main(int argc, char** argv) {
-  CLI::App app{"tilth-settle: spheres released on a lattice into a box, settled under gravity "
-               "(defaults: the 'settle' engine benchmark)"};
+  CLI::App app{
+      "tilth-settle: spheres released on a lattice into a box, settled under gravity "
+      "(defaults: the 'settle' engine benchmark)"};
   tilth::lattice_benchmark_setup setup;
   std::uint64_t steps = 30000;
   std::uint64_t sample_every = 500;
@@ -49,14 +50,19 @@ int main(int argc, char** argv) {
     const std::filesystem::path out(out_dir);
     std::filesystem::create_directories(out);
     const std::size_t n = sim.particles().size();
-    std::printf("tilth-settle: %zu spheres, %llu steps of %g s\n", n, static_cast<unsigned long long>(steps), setup.time_step);
+    std::printf("tilth-settle: %zu spheres, %llu steps of %g s\n", n, static_cast<unsigned long long>(steps),
+                setup.time_step);
 
-    struct row { double time, kinetic_energy, coordination, mean_height; std::size_t wall_contacts; };
+    struct row {
+      double time, kinetic_energy, coordination, mean_height;
+      std::size_t wall_contacts;
+    };
     std::vector<row> series;
     auto sample = [&](const auto& s) {
       double z = 0;
       for (const auto& x : s.particles().position) z += x.z();
-      series.push_back({s.time(), s.kinetic_energy(), s.coordination_number(), z / static_cast<double>(n), s.wall_contact_count()});
+      series.push_back(
+          {s.time(), s.kinetic_energy(), s.coordination_number(), z / static_cast<double>(n), s.wall_contact_count()});
     };
     const bool until_rest = rest_energy > 0.0;
     const std::uint64_t limit = until_rest ? std::max(max_steps, steps) : steps;
@@ -66,32 +72,42 @@ int main(int argc, char** argv) {
       return until_rest && s.step_count() >= steps && s.kinetic_energy() < rest_energy * static_cast<double>(n);
     };
     // Observed every sample_every steps; in between the engine fuses its passes.
-    steps = sim.run(limit, [&](const auto& s) {
-      sample(s);
-      progress.update(s.step_count());
-    }, sample_every, [&](const auto& s) { return at_rest(s); });
+    steps = sim.run(
+        limit,
+        [&](const auto& s) {
+          sample(s);
+          progress.update(s.step_count());
+        },
+        sample_every, [&](const auto& s) { return at_rest(s); });
     const double loop_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     progress.update(limit);
     if (until_rest)
-      std::printf("%s after %llu steps (%.4f s simulated)\n", at_rest(sim) ? "at rest" : "NOT at rest: step limit reached",
-                  static_cast<unsigned long long>(steps), sim.time());
+      std::printf("%s after %llu steps (%.4f s simulated)\n",
+                  at_rest(sim) ? "at rest" : "NOT at rest: step limit reached", static_cast<unsigned long long>(steps),
+                  sim.time());
 
     tilth::io::write_file_atomically(out / "settle_series.csv", [&](std::ostream& f) {
       f.precision(10);
       f << "time_s,kinetic_energy_J,coordination_number,mean_height_m,wall_contacts\n";
-      for (const row& r : series) f << r.time << ',' << r.kinetic_energy << ',' << r.coordination << ',' << r.mean_height << ',' << r.wall_contacts << '\n';
+      for (const row& r : series)
+        f << r.time << ',' << r.kinetic_energy << ',' << r.coordination << ',' << r.mean_height << ','
+          << r.wall_contacts << '\n';
     });
     tilth::io::write_vtk_particles(out / "final.vtp", sim.particles());
-    const bool plotted = tilth::study::plot_png(out / "settle.png",
+    const bool plotted = tilth::study::plot_png(
+        out / "settle.png",
         "set datafile separator ','\nset key autotitle columnhead\nset xlabel 'time (s)'\n"
         "set ylabel 'kinetic energy (J)'\nset y2label 'coordination number'\nset y2tics\nset ytics nomirror\n"
-        "plot " + tilth::study::gnuplot_string(out / "settle_series.csv") + " using 1:2 with lines lw 2, '' using 1:3 axes x1y2 with lines lw 2");
+        "plot " +
+            tilth::study::gnuplot_string(out / "settle_series.csv") +
+            " using 1:2 with lines lw 2, '' using 1:3 axes x1y2 with lines lw 2");
 
     std::printf("final coordination number: %.4f (sphere-sphere contacts %zu, wall contacts %zu)\n",
                 sim.coordination_number(), sim.contact_count(), sim.wall_contact_count());
     std::printf("kinetic energy: %.6e J\n", sim.kinetic_energy());
     std::printf("neighbour list builds: %llu\n", static_cast<unsigned long long>(sim.neighbour_search().builds()));
-    std::printf("particle-steps per second: %.4e (loop %.3f s)\n", static_cast<double>(n) * static_cast<double>(steps) / loop_s, loop_s);
+    std::printf("particle-steps per second: %.4e (loop %.3f s)\n",
+                static_cast<double>(n) * static_cast<double>(steps) / loop_s, loop_s);
     std::printf("wrote %s/settle_series.csv, %s/final.vtp%s\n", out_dir.c_str(), out_dir.c_str(),
                 plotted ? (", " + out_dir + "/settle.png").c_str() : " (no gnuplot: no PNG)");
   } catch (const std::exception& e) {

@@ -11,10 +11,10 @@
 #include <sstream>
 
 #include "tilth/io/atomic_file.hpp"
-#include "tilth/study/gnuplot.hpp"
-#include "tilth/study/progress_meter.hpp"
 #include "tilth/io/vtk_particles.hpp"
 #include "tilth/straw/straw_compression.hpp"
+#include "tilth/study/gnuplot.hpp"
+#include "tilth/study/progress_meter.hpp"
 
 namespace {
 
@@ -55,18 +55,24 @@ double force_at(const std::vector<tilth::straw_compression_point>& curve, double
   return curve.empty() ? 0.0 : curve.back().force;
 }
 
-void write_bonds_vtk(const std::filesystem::path& path, const tilth::particle_store& p, const std::vector<tilth::bond>& bonds) {
+void write_bonds_vtk(const std::filesystem::path& path, const tilth::particle_store& p,
+                     const std::vector<tilth::bond>& bonds) {
   tilth::io::write_file_atomically(path, [&](std::ostream& out) {
     std::size_t intact = 0;
     for (const auto& b : bonds) intact += b.family >= 0 ? 1 : 0;
     out.precision(9);
-    out << "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"0.1\" byte_order=\"LittleEndian\">\n<PolyData><Piece NumberOfPoints=\""
-        << p.size() << "\" NumberOfLines=\"" << intact << "\">\n<Points><DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+    out << "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"0.1\" "
+           "byte_order=\"LittleEndian\">\n<PolyData><Piece NumberOfPoints=\""
+        << p.size() << "\" NumberOfLines=\"" << intact
+        << "\">\n<Points><DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
     for (const auto& x : p.position) out << x.x() << ' ' << x.y() << ' ' << x.z() << '\n';
-    out << "</DataArray></Points>\n<CellData Scalars=\"family\"><DataArray type=\"Int32\" Name=\"family\" format=\"ascii\">\n";
-    for (const auto& b : bonds) if (b.family >= 0) out << b.family << '\n';
+    out << "</DataArray></Points>\n<CellData Scalars=\"family\"><DataArray type=\"Int32\" Name=\"family\" "
+           "format=\"ascii\">\n";
+    for (const auto& b : bonds)
+      if (b.family >= 0) out << b.family << '\n';
     out << "</DataArray></CellData>\n<Lines><DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
-    for (const auto& b : bonds) if (b.family >= 0) out << b.i << ' ' << b.j << '\n';
+    for (const auto& b : bonds)
+      if (b.family >= 0) out << b.i << ' ' << b.j << '\n';
     out << "</DataArray><DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
     for (std::size_t k = 1; k <= intact; ++k) out << 2 * k << '\n';
     out << "</DataArray></Lines>\n</Piece></PolyData>\n</VTKFile>\n";
@@ -76,8 +82,9 @@ void write_bonds_vtk(const std::filesystem::path& path, const tilth::particle_st
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"tilth-straw-compression: axial compression of the bonded two-material corn-straw segment between steel plates "
-               "(straw-soil study §2-3); SI units"};
+  CLI::App app{
+      "tilth-straw-compression: axial compression of the bonded two-material corn-straw segment between steel plates "
+      "(straw-soil study §2-3); SI units"};
   tilth::straw_compression_setup s;
   std::string out_dir = "straw-compression-output";
   bool check_rate = false, check_convergence = false, vtk = false, quiet = false;
@@ -90,17 +97,26 @@ int main(int argc, char** argv) {
   app.add_option("--skin-radius", g.skin_radius, "skin sphere radius (m; default 0.75e-3)");
   app.add_option("--pulp-large-radius", g.pulp_large_radius, "large pulp sphere radius (m; default 1.0e-3)");
   app.add_option("--pulp-small-radius", g.pulp_small_radius, "small pulp sphere radius (m; default 0.5e-3)");
-  app.add_option("--skin-spacing", g.skin_spacing, "skin neighbour distance / skin diameter (default 1: touching; below 1 the skin overlaps and starts pre-stressed)");
+  app.add_option("--skin-spacing", g.skin_spacing,
+                 "skin neighbour distance / skin diameter (default 1: touching; below 1 the skin overlaps and starts "
+                 "pre-stressed)");
   bool explicit_rolling = false;
   app.add_flag("--explicit-rolling-friction", explicit_rolling,
-               "type A rolling friction as an explicit torque (EDEM; chatters, the critical load then depends on the step) instead of implicitly");
-  app.add_flag("--rolling-friction-inside", s.rolling_friction_between_straw_spheres,
-               "apply rolling friction between the straw's own (bonded) spheres too (Table 1), not only against the plates");
-  app.add_flag("--staggered-rings", g.staggered_rings, "skin rings staggered by half a sphere (a hexagonal shell) instead of aligned columns");
-  app.add_option("--pulp-solid-fraction", g.pulp_solid_fraction, "pulp sphere volume / pulp cylinder volume (default 0.55; grown, see README)");
-  app.add_option("--pulp-large-share", g.pulp_large_share, "share of the pulp's solid volume in 1.0 mm spheres (default 0.6)");
-  app.add_option("--pulp-gap", g.pulp_gap, "least gap between pulp neighbours at formation, as a fraction of their radii (default 0.01)");
-  app.add_option("--contact-radius-multiplier", g.contact_radius_multiplier, "contact radius / physical radius (default 1.2)");
+               "type A rolling friction as an explicit torque (EDEM; chatters, the critical load then depends on the "
+               "step) instead of implicitly");
+  app.add_flag(
+      "--rolling-friction-inside", s.rolling_friction_between_straw_spheres,
+      "apply rolling friction between the straw's own (bonded) spheres too (Table 1), not only against the plates");
+  app.add_flag("--staggered-rings", g.staggered_rings,
+               "skin rings staggered by half a sphere (a hexagonal shell) instead of aligned columns");
+  app.add_option("--pulp-solid-fraction", g.pulp_solid_fraction,
+                 "pulp sphere volume / pulp cylinder volume (default 0.55; grown, see README)");
+  app.add_option("--pulp-large-share", g.pulp_large_share,
+                 "share of the pulp's solid volume in 1.0 mm spheres (default 0.6)");
+  app.add_option("--pulp-gap", g.pulp_gap,
+                 "least gap between pulp neighbours at formation, as a fraction of their radii (default 0.01)");
+  app.add_option("--contact-radius-multiplier", g.contact_radius_multiplier,
+                 "contact radius / physical radius (default 1.2)");
   app.add_option("--seed", g.seed, "seed of the pulp fill (default 1)");
   for (auto [name, value, help] : {std::tuple{"--A1", &b.A1, "skin-skin normal stiffness per area (N/m^3)"},
                                    std::tuple{"--B1", &b.B1, "skin-skin shear stiffness per area (N/m^3)"},
@@ -119,7 +135,8 @@ int main(int argc, char** argv) {
     app.add_option(name, *value, text.str());
   }
   auto& mp = s.materials;
-  for (auto [prefix, solid] : {std::pair{"skin", &mp.skin}, std::pair{"pulp", &mp.pulp}, std::pair{"steel", &mp.steel}}) {
+  for (auto [prefix, solid] :
+       {std::pair{"skin", &mp.skin}, std::pair{"pulp", &mp.pulp}, std::pair{"steel", &mp.steel}}) {
     const std::string p = prefix;
     app.add_option("--" + p + "-density", solid->density, p + " density (kg/m^3; Table 1 default)");
     app.add_option("--" + p + "-poisson", solid->poisson_ratio, p + " Poisson ratio (Table 1 default)");
@@ -132,27 +149,37 @@ int main(int argc, char** argv) {
     app.add_option("--restitution-" + n, pair->restitution, n + " restitution (Table 1 default)");
     app.add_option("--friction-" + n, pair->static_friction, n + " static friction (Table 1 default)");
     const bool inside = n.find("steel") == std::string::npos;
-    app.add_option("--rolling-friction-" + n, pair->rolling_friction,
-                   n + " rolling friction (Table 1 default" + (inside ? "; used with --rolling-friction-inside)" : ")"));
+    app.add_option(
+        "--rolling-friction-" + n, pair->rolling_friction,
+        n + " rolling friction (Table 1 default" + (inside ? "; used with --rolling-friction-inside)" : ")"));
   }
-  app.add_option("--plate-speed", s.plate_speed, "upper plate speed (m/s; default 0.05, scaled from the study's 2 mm/min)");
+  app.add_option("--plate-speed", s.plate_speed,
+                 "upper plate speed (m/s; default 0.05, scaled from the study's 2 mm/min)");
   app.add_option("--max-displacement", s.max_displacement, "plate travel (m; default 3e-3)");
   app.add_option("--peak-drop", s.peak_drop,
                  "critical load: the first peak of the smoothed curve followed by this relative drop (default 0.01)");
   app.add_option("--smoothing", s.smoothing, "moving-average window of the curve (m of displacement; default 5e-5)");
-  app.add_option("--dt", s.time_step, "time step (s; default: automatic, min of the contact limit and the stiffest bond period / 40)");
-  app.add_option("--steps-per-bond-period", s.steps_per_bond_period, "automatic time step: the stiffest bond period over this (default 40)");
+  app.add_option("--dt", s.time_step,
+                 "time step (s; default: automatic, min of the contact limit and the stiffest bond period / 40)");
+  app.add_option("--steps-per-bond-period", s.steps_per_bond_period,
+                 "automatic time step: the stiffest bond period over this (default 40)");
   app.add_option("--min-steps-per-bond-period", s.min_steps_per_bond_period,
-                 "refuse a coarser step than the stiffest bond period over this (default: the resolution at which convergence was shown)");
-  app.add_flag("--allow-unconverged-step", s.allow_unconverged_step, "run a step coarser than the converged one anyway");
+                 "refuse a coarser step than the stiffest bond period over this (default: the resolution at which "
+                 "convergence was shown)");
+  app.add_flag("--allow-unconverged-step", s.allow_unconverged_step,
+               "run a step coarser than the converged one anyway");
   app.add_option("--bond-damping", s.bond_damping_ratio, "bond dashpot damping ratio (default 0: none, as EDEM)");
   app.add_option("--threads", s.threads, "threads (default 1)");
-  app.add_flag("--stop-after-yield", s.stop_after_yield, "end the run once the critical load is found (the drop of --peak-drop seen)");
+  app.add_flag("--stop-after-yield", s.stop_after_yield,
+               "end the run once the critical load is found (the drop of --peak-drop seen)");
   app.add_flag("--check-rate", check_rate, "rerun at half the plate speed and report the change of the critical load");
   app.add_flag("--check-convergence", check_convergence,
-               "rerun at half the time step, at half the plate speed and with other pulp seeds; report each change of the critical load");
-  app.add_option("--convergence-seeds", convergence_seeds, "specimens (pulp seeds) of --check-convergence (default 5)")->check(CLI::Range(2, 100));
-  app.add_option("--jobs", jobs, "simulations at once for --check-rate and --check-convergence (default 1)")->check(CLI::Range(1, 1024));
+               "rerun at half the time step, at half the plate speed and with other pulp seeds; report each change of "
+               "the critical load");
+  app.add_option("--convergence-seeds", convergence_seeds, "specimens (pulp seeds) of --check-convergence (default 5)")
+      ->check(CLI::Range(2, 100));
+  app.add_option("--jobs", jobs, "simulations at once for --check-rate and --check-convergence (default 1)")
+      ->check(CLI::Range(1, 1024));
   app.add_flag("--vtk", vtk, "write VTK snapshots of the spheres and bonds, before and after");
   app.add_flag("--quiet", quiet, "no progress on stderr");
   CLI11_PARSE(app, argc, argv);
@@ -169,19 +196,26 @@ int main(int argc, char** argv) {
       r = c.base;
       j = run_json(r, s.plate_speed);
       nlohmann::ordered_json seeds = nlohmann::json::array();
-      for (const auto& x : c.seeds) seeds.push_back({{"seed", s.geometry.seed + static_cast<std::uint64_t>(&x - c.seeds.data())},
-                                                     {"critical_load_N", x.critical_load}, {"critical_displacement_m", x.critical_displacement}});
-      j["convergence"] = {{"half_step", {{"time_step_s", c.half_step.time_step}, {"critical_load_N", c.half_step.critical_load},
-                                         {"relative_change", c.step_change()}}},
-                          {"half_speed", {{"plate_speed_m_s", 0.5 * s.plate_speed}, {"critical_load_N", c.half_speed.critical_load},
-                                          {"relative_change", c.speed_change()}}},
+      for (const auto& x : c.seeds)
+        seeds.push_back({{"seed", s.geometry.seed + static_cast<std::uint64_t>(&x - c.seeds.data())},
+                         {"critical_load_N", x.critical_load},
+                         {"critical_displacement_m", x.critical_displacement}});
+      j["convergence"] = {{"half_step",
+                           {{"time_step_s", c.half_step.time_step},
+                            {"critical_load_N", c.half_step.critical_load},
+                            {"relative_change", c.step_change()}}},
+                          {"half_speed",
+                           {{"plate_speed_m_s", 0.5 * s.plate_speed},
+                            {"critical_load_N", c.half_speed.critical_load},
+                            {"relative_change", c.speed_change()}}},
                           {"seeds", seeds},
                           {"seed_mean_N", c.seed_mean()},
                           {"seed_standard_deviation_N", c.seed_standard_deviation()},
                           {"converged", std::abs(c.step_change()) < 0.02 && std::abs(c.speed_change()) < 0.02}};
-      std::fprintf(stderr, "\nconvergence: half step %+.2f %%, half speed %+.2f %%, %d specimens %.2f +- %.2f N (%s)\n", 100 * c.step_change(),
-                   100 * c.speed_change(), convergence_seeds, c.seed_mean(), c.seed_standard_deviation(),
-                   std::abs(c.step_change()) < 0.02 && std::abs(c.speed_change()) < 0.02 ? "both within 2 %" : "NOT within 2 %");
+      std::fprintf(
+          stderr, "\nconvergence: half step %+.2f %%, half speed %+.2f %%, %d specimens %.2f +- %.2f N (%s)\n",
+          100 * c.step_change(), 100 * c.speed_change(), convergence_seeds, c.seed_mean(), c.seed_standard_deviation(),
+          std::abs(c.step_change()) < 0.02 && std::abs(c.speed_change()) < 0.02 ? "both within 2 %" : "NOT within 2 %");
     } else {
       r = tilth::run_straw_compression(s);
       meter.update(1000);
@@ -201,8 +235,8 @@ int main(int argc, char** argv) {
       for (const auto& e : r.breaks) {
         const double x = s.plate_speed * e.time;
         out << e.time << ',' << x << ',' << force_at(r.curve, x) << ',' << names[e.family] << ','
-            << (e.mode == tilth::bond_failure::tension ? "tension" : "shear") << ',' << e.position.x() << ',' << e.position.y() << ','
-            << e.position.z() << ',' << e.normal_stress << ',' << e.shear_stress << '\n';
+            << (e.mode == tilth::bond_failure::tension ? "tension" : "shear") << ',' << e.position.x() << ','
+            << e.position.y() << ',' << e.position.z() << ',' << e.normal_stress << ',' << e.shear_stress << '\n';
       }
     });
     if (check_rate) {
@@ -225,20 +259,24 @@ int main(int argc, char** argv) {
     }
     std::ostringstream script;
     const std::string breaks = (dir / "bond_breaks.csv").string();
-    script << "set datafile separator ','\nset xlabel 'plate displacement (mm)'\nset ylabel 'plate force (N)'\nset grid\nset key top left\n"
-           << "set title 'straw axial compression: critical load " << r.critical_load << " N at " << r.critical_displacement * 1e3
-           << " mm (" << r.breaks.size() << " bonds broke)'\n"
+    script << "set datafile separator ','\nset xlabel 'plate displacement (mm)'\nset ylabel 'plate force (N)'\nset "
+              "grid\nset key top left\n"
+           << "set title 'straw axial compression: critical load " << r.critical_load << " N at "
+           << r.critical_displacement * 1e3 << " mm (" << r.breaks.size() << " bonds broke)'\n"
            << "set arrow from " << r.critical_displacement * 1e3 << ",graph 0 to " << r.critical_displacement * 1e3
            << ",graph 1 nohead dashtype 2 lc rgb '#777777'\n"
-           << "plot " << tilth::study::gnuplot_string((dir / "force_displacement.csv").string()) << " every ::1 using ($1*1000):2 with lines lw 2 lc rgb '#3b528b' title 'force'";
+           << "plot " << tilth::study::gnuplot_string((dir / "force_displacement.csv").string())
+           << " every ::1 using ($1*1000):2 with lines lw 2 lc rgb '#3b528b' title 'force'";
     static const std::array<std::pair<const char*, const char*>, 3> family_style{
         {{"skin_skin", "#fde725"}, {"skin_pulp", "#21918c"}, {"pulp_pulp", "#440154"}}};
     for (const auto& [name, colour] : family_style) {
       bool any = false;
-      for (const auto& e : r.breaks) any = any || std::string(family_style[static_cast<std::size_t>(e.family)].first) == name;
+      for (const auto& e : r.breaks)
+        any = any || std::string(family_style[static_cast<std::size_t>(e.family)].first) == name;
       if (any)
-        script << ", " << tilth::study::gnuplot_string(breaks) << " every ::1 using (strcol(4) eq " << tilth::study::gnuplot_string(name) << " ? $2*1000 : 1/0):3 with points pt 7 ps 0.6 lc rgb '"
-               << colour << "' title '" << name << " bond broke'";
+        script << ", " << tilth::study::gnuplot_string(breaks) << " every ::1 using (strcol(4) eq "
+               << tilth::study::gnuplot_string(name) << " ? $2*1000 : 1/0):3 with points pt 7 ps 0.6 lc rgb '" << colour
+               << "' title '" << name << " bond broke'";
     }
     script << '\n';
     tilth::study::plot_png(dir / "force_displacement.png", script.str());

@@ -43,13 +43,12 @@ namespace tilth {
 ///                                                 resisted kicks applies them)
 /// contact_model<Normal, Parts...> builds one from parts by role (contact/contact_model.hpp).
 template <class L>
-concept ContactLaw =
-    std::default_initializable<typename L::history_type> &&
-    requires(const L& law, const contact_kinematics& k, const law_pair_t<L>& pp, typename L::history_type& h,
-             double r) {
-      { law(k, pp, h) } -> std::same_as<contact_response>;
-      { law.interaction_range(pp, r, r) } -> std::convertible_to<double>;
-    };
+concept ContactLaw = std::default_initializable<typename L::history_type> &&
+                     requires(const L& law, const contact_kinematics& k, const law_pair_t<L>& pp,
+                              typename L::history_type& h, double r) {
+                       { law(k, pp, h) } -> std::same_as<contact_response>;
+                       { law.interaction_range(pp, r, r) } -> std::convertible_to<double>;
+                     };
 
 /// Integrator: advances the free spheres' state over the step, as static functions on the
 /// motion arrays (so that the engine's sphere pass inlines them).

@@ -40,6 +40,7 @@
 #include "tilth/clump/mass_properties.hpp"
 #include "tilth/clump/rigid_body.hpp"
 #include "tilth/concepts.hpp"
+#include "tilth/contact/law_traits.hpp"
 #include "tilth/contact/roles.hpp"
 #include "tilth/core/chunk_schedule.hpp"
 #include "tilth/core/contact_kinematics.hpp"
@@ -59,7 +60,6 @@
 #include "tilth/geometry/surface.hpp"
 #include "tilth/geometry/triangle_mesh.hpp"
 #include "tilth/geometry/wall_motion.hpp"
-#include "tilth/contact/law_traits.hpp"
 #include "tilth/integrate/time_step.hpp"
 #include "tilth/integrate/velocity_verlet.hpp"
 #include "tilth/material/material_table.hpp"
@@ -80,36 +80,46 @@ class simulation {
  private:
   // The policies' concepts (concepts.hpp lists their valid expressions); one assert per part,
   // so the message names what is missing.
-  static_assert(requires { typename ContactLaw::history_type; },
-                "ContactLaw: needs a history_type, value-initialised for a new contact (concepts.hpp)");
-  static_assert(requires(const ContactLaw& law, const contact_kinematics& k, const pair_type& pp,
-                         typename ContactLaw::history_type& h) {
-    { law(k, pp, h) } -> std::same_as<contact_response>;
-  }, "ContactLaw: needs a const operator()(contact_kinematics, pair_type, history_type&) "
-     "-> contact_response");
-  static_assert(requires(const ContactLaw& law, const pair_type& pp) {
-    { law.interaction_range(pp, 1.0, 1.0) } -> std::convertible_to<double>;
-  }, "ContactLaw: needs interaction_range(pair_type, r_i, r_j) -> double (0 for contact-only laws)");
+  static_assert(
+      requires { typename ContactLaw::history_type; },
+      "ContactLaw: needs a history_type, value-initialised for a new contact (concepts.hpp)");
+  static_assert(
+      requires(const ContactLaw& law, const contact_kinematics& k, const pair_type& pp,
+               typename ContactLaw::history_type& h) {
+        { law(k, pp, h) } -> std::same_as<contact_response>;
+      },
+      "ContactLaw: needs a const operator()(contact_kinematics, pair_type, history_type&) "
+      "-> contact_response");
+  static_assert(
+      requires(const ContactLaw& law, const pair_type& pp) {
+        { law.interaction_range(pp, 1.0, 1.0) } -> std::convertible_to<double>;
+      }, "ContactLaw: needs interaction_range(pair_type, r_i, r_j) -> double (0 for contact-only laws)");
   static_assert(::tilth::ContactLaw<ContactLaw>);
-  static_assert(requires { Integrator::order; }, "Integrator: needs a static `order`");
-  static_assert(requires(const motion_arrays& s) {
-    Integrator::kick_drift(s, std::size_t{}, vec3{}, 0.0);
-    Integrator::kick(s, std::size_t{}, vec3{}, 0.0);
-  }, "Integrator: needs static kick_drift(motion_arrays, i, g, dt) and kick(motion_arrays, i, g, dt)");
+  static_assert(
+      requires { Integrator::order; }, "Integrator: needs a static `order`");
+  static_assert(
+      requires(const motion_arrays& s) {
+        Integrator::kick_drift(s, std::size_t{}, vec3{}, 0.0);
+        Integrator::kick(s, std::size_t{}, vec3{}, 0.0);
+      }, "Integrator: needs static kick_drift(motion_arrays, i, g, dt) and kick(motion_arrays, i, g, dt)");
   static_assert(::tilth::Integrator<Integrator>);
-  static_assert(requires(NeighbourSearch& n, const particle_store& p) {
-    { n.update(p, 0.0) } -> std::convertible_to<bool>;
-    { n.update(p, 0.0, 0.0) } -> std::convertible_to<bool>;
-  }, "NeighbourSearch: needs update(particle_store, margin) and "
-     "update(particle_store, margin, max_displacement_squared) -> bool");
-  static_assert(requires(const NeighbourSearch& n) {
-    { n.pairs() } -> std::convertible_to<const pair_list&>;
-    { n.previous_pairs() } -> std::convertible_to<const pair_list&>;
-  }, "NeighbourSearch: needs pairs() and previous_pairs() -> const pair_list&");
-  static_assert(requires(const NeighbourSearch& n) {
-    { n.reference_positions() } -> std::convertible_to<const vec3*>;
-    { n.skin() } -> std::convertible_to<double>;
-  }, "NeighbourSearch: needs reference_positions() -> const vec3* (or null) and skin() -> double");
+  static_assert(
+      requires(NeighbourSearch& n, const particle_store& p) {
+        { n.update(p, 0.0) } -> std::convertible_to<bool>;
+        { n.update(p, 0.0, 0.0) } -> std::convertible_to<bool>;
+      },
+      "NeighbourSearch: needs update(particle_store, margin) and "
+      "update(particle_store, margin, max_displacement_squared) -> bool");
+  static_assert(
+      requires(const NeighbourSearch& n) {
+        { n.pairs() } -> std::convertible_to<const pair_list&>;
+        { n.previous_pairs() } -> std::convertible_to<const pair_list&>;
+      }, "NeighbourSearch: needs pairs() and previous_pairs() -> const pair_list&");
+  static_assert(
+      requires(const NeighbourSearch& n) {
+        { n.reference_positions() } -> std::convertible_to<const vec3*>;
+        { n.skin() } -> std::convertible_to<double>;
+      }, "NeighbourSearch: needs reference_positions() -> const vec3* (or null) and skin() -> double");
   static_assert(::tilth::NeighbourSearch<NeighbourSearch>);
 
  public:
@@ -120,8 +130,8 @@ class simulation {
   static constexpr bool lane_law = engine::pair_pass<ContactLaw>::lane_law;
   static constexpr bool staged_law = engine::pair_pass<ContactLaw>::staged_law;
 
-  simulation(material_table materials, simulation_settings settings, ContactLaw law = {},
-             NeighbourSearch search = {}, BondModel bonds = {})
+  simulation(material_table materials, simulation_settings settings, ContactLaw law = {}, NeighbourSearch search = {},
+             BondModel bonds = {})
       : materials_(std::move(materials)),
         settings_(validated(settings)),
         law_(std::move(law)),
@@ -136,10 +146,11 @@ class simulation {
     pair_table_.resize(n * n);
     for (std::size_t a = 0; a < n; ++a)
       for (std::size_t b = 0; b < n; ++b) {
-        const bool both_rigid = materials_[static_cast<material_id>(a)].rigid() &&
-                                materials_[static_cast<material_id>(b)].rigid();
+        const bool both_rigid =
+            materials_[static_cast<material_id>(a)].rigid() && materials_[static_cast<material_id>(b)].rigid();
         if (!both_rigid)
-          pair_table_[a * n + b] = make_law_pair(law_, materials_.resolve(static_cast<material_id>(a), static_cast<material_id>(b)));
+          pair_table_[a * n + b] =
+              make_law_pair(law_, materials_.resolve(static_cast<material_id>(a), static_cast<material_id>(b)));
       }
   }
 
@@ -164,15 +175,16 @@ class simulation {
   /// frame turned by `orientation` into space. Members are spheres of `material` that move
   /// with the body; their contacts sum to it, and contacts use the body mass in m* (LIGGGHTS).
   /// Returns the body index.
-  std::size_t add_clump(const clump_template& t, const clump_mass_properties& props, material_id material, const vec3& position,
-                        const Eigen::Quaterniond& orientation = Eigen::Quaterniond::Identity(),
+  std::size_t add_clump(const clump_template& t, const clump_mass_properties& props, material_id material,
+                        const vec3& position, const Eigen::Quaterniond& orientation = Eigen::Quaterniond::Identity(),
                         const vec3& velocity = vec3::Zero(), const vec3& angular_velocity = vec3::Zero()) {
     t.validate();
     require_material(material, "clump.material");
     check::finite("clump.position", position);
     check::finite("clump.velocity", velocity);
     check::finite("clump.angular_velocity", angular_velocity);
-    if (!(props.mass > 0.0)) throw parameter_error("clump mass", props.mass, "(0, inf): compute it with mass_properties()");
+    if (!(props.mass > 0.0))
+      throw parameter_error("clump mass", props.mass, "(0, inf): compute it with mass_properties()");
     rigid_body b;
     b.mass = props.mass;
     b.inverse_mass = 1.0 / props.mass;
@@ -188,7 +200,8 @@ class simulation {
     for (const clump_member& m : t.members) {
       const vec3 offset = props.principal_axes.transpose() * (m.offset - props.centre_of_mass);
       const vec3 x = position + r * offset;
-      const particle_index i = add_sphere({x, m.radius, material, velocity + angular_velocity.cross(vec3(r * offset)), angular_velocity});
+      const particle_index i =
+          add_sphere({x, m.radius, material, velocity + angular_velocity.cross(vec3(r * offset)), angular_velocity});
       particle_store& p = particles_;
       p.body[i] = static_cast<std::uint32_t>(index);
       p.mass[i] = b.mass;  // m* and contact-time estimates see the body
@@ -218,14 +231,17 @@ class simulation {
 
   /// Prescribed translation of plane w (its velocity becomes v(t), sampled at mid-step).
   void set_wall_motion(std::size_t w, std::function<vec3(double)> velocity) {
-    if (w >= walls_.size()) throw parameter_error("wall index", static_cast<double>(w), "[0, " + std::to_string(walls_.size()) + ")");
-    if (servos_.size() > w && servos_[w]) throw parameter_error("wall " + std::to_string(w), "has a servo", "either a servo or a prescribed motion");
+    if (w >= walls_.size())
+      throw parameter_error("wall index", static_cast<double>(w), "[0, " + std::to_string(walls_.size()) + ")");
+    if (servos_.size() > w && servos_[w])
+      throw parameter_error("wall " + std::to_string(w), "has a servo", "either a servo or a prescribed motion");
     plane_motion_.resize(walls_.size());
     plane_motion_[w] = std::move(velocity);
   }
   /// A servo on plane w: it moves along the normal to hold the force the spheres put on it.
   void set_servo(std::size_t w, const servo_control& servo) {
-    if (w >= walls_.size()) throw parameter_error("wall index", static_cast<double>(w), "[0, " + std::to_string(walls_.size()) + ")");
+    if (w >= walls_.size())
+      throw parameter_error("wall index", static_cast<double>(w), "[0, " + std::to_string(walls_.size()) + ")");
     servo.validate();
     servos_.resize(walls_.size());
     servos_[w] = servo;
@@ -253,9 +269,13 @@ class simulation {
   [[nodiscard]] const vec3& surface_torque(std::size_t s) const { return surfaces_.at(s).torque; }
   /// Surface s's shape if it is a Shape (triangle_mesh, cylinder_wall), else null.
   template <Surface Shape>
-  [[nodiscard]] const Shape* surface_shape_of(std::size_t s) const { return surfaces_.template shape<Shape>(s); }
+  [[nodiscard]] const Shape* surface_shape_of(std::size_t s) const {
+    return surfaces_.template shape<Shape>(s);
+  }
   [[nodiscard]] const triangle_mesh* surface_mesh(std::size_t s) const { return surface_shape_of<triangle_mesh>(s); }
-  [[nodiscard]] const cylinder_wall* surface_cylinder(std::size_t s) const { return surface_shape_of<cylinder_wall>(s); }
+  [[nodiscard]] const cylinder_wall* surface_cylinder(std::size_t s) const {
+    return surface_shape_of<cylinder_wall>(s);
+  }
 
   // ---- running ------------------------------------------------------------------------
 
@@ -265,8 +285,7 @@ class simulation {
   /// Runs up to `steps` steps; every `every` steps calls observe(sim) then stop(sim), and
   /// stops early when stop returns true. Returns the number of steps taken.
   template <class Observer = null_observer, class StopCondition = never_stop>
-  std::uint64_t run(std::uint64_t steps, Observer&& observe = {}, std::uint64_t every = 1,
-                    StopCondition&& stop = {}) {
+  std::uint64_t run(std::uint64_t steps, Observer&& observe = {}, std::uint64_t every = 1, StopCondition&& stop = {}) {
     if (every == 0) throw parameter_error("observe every", 0.0, "[1, inf) steps");
     // Nobody to call: one batch, so the passes over the spheres fuse across all steps.
     if constexpr (std::is_same_v<std::decay_t<Observer>, null_observer> &&
@@ -356,7 +375,8 @@ class simulation {
   [[nodiscard]] std::size_t wall_contact_count() const noexcept { return wall_contacts_; }
   /// Mean sphere-sphere contacts per sphere, 2 C / N (walls excluded, as LIGGGHTS contact/atom).
   [[nodiscard]] double coordination_number() const noexcept {
-    return particles_.empty() ? 0.0 : 2.0 * static_cast<double>(pair_contacts_) / static_cast<double>(particles_.size());
+    return particles_.empty() ? 0.0
+                              : 2.0 * static_cast<double>(pair_contacts_) / static_cast<double>(particles_.size());
   }
 
   [[nodiscard]] double kinetic_energy() const {
@@ -365,7 +385,7 @@ class simulation {
     for (std::size_t i = 0; i < particles_.size(); ++i)
       if (particles_.body[i] == no_body)
         e += 0.5 * particles_.mass[i] * particles_.velocity[i].squaredNorm() +
-           0.5 * particles_.moment_of_inertia[i] * particles_.angular_velocity[i].squaredNorm();
+             0.5 * particles_.moment_of_inertia[i] * particles_.angular_velocity[i].squaredNorm();
     return e;
   }
 
@@ -386,7 +406,8 @@ class simulation {
     for (std::size_t w = 0; w < servos_.size(); ++w)
       if (servos_[w]) wall_speed = std::max(wall_speed, servos_[w]->max_speed);
     for (const auto& s : surfaces_)
-      wall_speed = std::max(wall_speed, s.motion.translation_at(time_).norm() + std::abs(s.motion.rate_at(time_)) * s.extent);
+      wall_speed =
+          std::max(wall_speed, s.motion.translation_at(time_).norm() + std::abs(s.motion.rate_at(time_)) * s.extent);
     double stable = settings_.rayleigh_fraction_limit * rayleigh;
     const double impact_speed = std::max(2.0 * max_speed, max_speed + wall_speed);
     // The law's own contact duration (contact/law_traits.hpp): Hertz's depends on the speed,
@@ -396,14 +417,18 @@ class simulation {
       // A pair of this sphere with its twin, and this sphere against each wall.
       double contact = contact_duration_of(law_, pair(mi, mi), 0.5 * p.radius[i], 0.5 * p.mass[i], impact_speed);
       const auto against_wall = [&](material_id wall_material) {
-        contact = std::min(contact, contact_duration_of(law_, pair(mi, wall_material), p.radius[i], p.mass[i], impact_speed));
+        contact =
+            std::min(contact, contact_duration_of(law_, pair(mi, wall_material), p.radius[i], p.mass[i], impact_speed));
       };
       for (const plane& w : walls_) against_wall(w.material);
       for (const auto& s : surfaces_) against_wall(s.material);
       stable = std::min(stable, contact / settings_.hertz_steps_per_contact);
     }
     // Bonds, once formed: their stiffest natural period over the bond model's steps per period.
-    if constexpr (requires { bonds_.shortest_period(); bonds_.settings().min_steps_per_period; })
+    if constexpr (requires {
+                    bonds_.shortest_period();
+                    bonds_.settings().min_steps_per_period;
+                  })
       stable = std::min(stable, bonds_.shortest_period() / bonds_.settings().min_steps_per_period);
     return stable;
   }
@@ -437,21 +462,27 @@ class simulation {
   /// friction): the engine then sums them per sphere (particle_store::rolling_moment) and the
   /// kicks apply them.
   [[nodiscard]] bool rolling_moments_live() const noexcept {
-    if constexpr (requires { law_.leaves_rolling_moments(); }) return law_.leaves_rolling_moments();
-    else return false;
+    if constexpr (requires { law_.leaves_rolling_moments(); })
+      return law_.leaves_rolling_moments();
+    else
+      return false;
   }
   /// Whether the integrator has the kicks that apply those moments (velocity_verlet does).
-  static constexpr bool resisting_integrator = requires(const motion_arrays& s, std::size_t i, const vec3& g, double dt) {
-    Integrator::kick_resisted(s, i, g, dt);
-    Integrator::kick_drift_resisted(s, i, g, dt);
-  };
+  static constexpr bool resisting_integrator =
+      requires(const motion_arrays& s, std::size_t i, const vec3& g, double dt) {
+        Integrator::kick_resisted(s, i, g, dt);
+        Integrator::kick_drift_resisted(s, i, g, dt);
+      };
 
   /// Whether the engine keeps particle_store::spin_axis: the law can read it, and as
   /// configured does (LIGGGHTS-form rolling does not).
   [[nodiscard]] bool spin_axis_live() const noexcept {
-    if constexpr (!spin_axis_needed) return false;
-    else if constexpr (requires { law_.reads_spin_axis(); }) return law_.reads_spin_axis();
-    else return true;
+    if constexpr (!spin_axis_needed)
+      return false;
+    else if constexpr (requires { law_.reads_spin_axis(); })
+      return law_.reads_spin_axis();
+    else
+      return true;
   }
 
   /// One pass over the spheres in chunks; returns the largest squared speed of the free
@@ -463,14 +494,17 @@ class simulation {
     const bool bodies = has_bodies_, spin = spin_axis_live() && Kind != pass_kind::close;
     if (rolling_moments_live()) {
       if constexpr (!resisting_integrator)
-        throw parameter_error("rolling friction integration", "implicit",
-                              "explicit_torque with this integrator (implicit needs kick_resisted, as velocity_verlet has)");
+        throw parameter_error(
+            "rolling friction integration", "implicit",
+            "explicit_torque with this integrator (implicit needs kick_resisted, as velocity_verlet has)");
       else {
-        if (bodies) return spin ? sphere_pass_chunks<Kind, true, true, true>() : sphere_pass_chunks<Kind, true, false, true>();
+        if (bodies)
+          return spin ? sphere_pass_chunks<Kind, true, true, true>() : sphere_pass_chunks<Kind, true, false, true>();
         return spin ? sphere_pass_chunks<Kind, false, true, true>() : sphere_pass_chunks<Kind, false, false, true>();
       }
     }
-    if (bodies) return spin ? sphere_pass_chunks<Kind, true, true, false>() : sphere_pass_chunks<Kind, true, false, false>();
+    if (bodies)
+      return spin ? sphere_pass_chunks<Kind, true, true, false>() : sphere_pass_chunks<Kind, true, false, false>();
     return spin ? sphere_pass_chunks<Kind, false, true, false>() : sphere_pass_chunks<Kind, false, false, false>();
   }
 
@@ -496,8 +530,10 @@ class simulation {
     const touch* const touching = pair_touching_.data();
     return largest_over_chunks([=](std::size_t c, std::size_t begin, std::size_t end) {
       if (shares)
-        engine::add_shares(force, torque, rolling_moment, plan + plan_start[c], plan + plan_start[c + 1], values + plan_start[c], touching);
-      return engine::sphere_pass<Integrator>::template range<Kind, Bodies, Spin, Resisted>(motion, force, torque, rolling_moment, spin_axis, body, begin, end, g, dt);
+        engine::add_shares(force, torque, rolling_moment, plan + plan_start[c], plan + plan_start[c + 1],
+                           values + plan_start[c], touching);
+      return engine::sphere_pass<Integrator>::template range<Kind, Bodies, Spin, Resisted>(
+          motion, force, torque, rolling_moment, spin_axis, body, begin, end, g, dt);
     });
   }
 
@@ -563,8 +599,8 @@ class simulation {
     particle_store& p = particles_;
     // The engine bounds the displacement; without reference positions the search checks itself.
     const bool measured = list_size_ == p.size() && search_.reference_positions() != nullptr;
-    const bool rebuilt = measured ? search_.update(p, interaction_margin(), moved_squared())
-                                  : search_.update(p, interaction_margin());
+    const bool rebuilt =
+        measured ? search_.update(p, interaction_margin(), moved_squared()) : search_.update(p, interaction_margin());
     if (rebuilt) {
       list_size_ = p.size();
       drift_bound_ = 0.0;
@@ -603,8 +639,10 @@ class simulation {
       for (std::size_t w = 0; w < walls; ++w) {
         // The wall candidates are sorted by sphere index: this chunk takes those in its range.
         const std::vector<std::uint32_t>& candidates = wall_candidates_[w];
-        const auto first = static_cast<std::size_t>(std::lower_bound(candidates.begin(), candidates.end(), begin) - candidates.begin());
-        const auto last = static_cast<std::size_t>(std::lower_bound(candidates.begin(), candidates.end(), end) - candidates.begin());
+        const auto first = static_cast<std::size_t>(std::lower_bound(candidates.begin(), candidates.end(), begin) -
+                                                    candidates.begin());
+        const auto last =
+            static_cast<std::size_t>(std::lower_bound(candidates.begin(), candidates.end(), end) - candidates.begin());
         chunk_wall_force_[c * walls + w] = wall_range(w, first, last, tally.walls, chunk_wall_torque_[c * walls + w]);
       }
     });
@@ -632,8 +670,8 @@ class simulation {
   sphere_arrays hot_arrays() {
     particle_store& p = particles_;
     // rolling_moment is null unless the law leaves moments: the loops then skip the sums.
-    return {p.force.data(), p.torque.data(), rolling_moments_live() ? p.rolling_moment.data() : nullptr, p.position.data(),
-            p.radius.data(), p.material.data()};
+    return {p.force.data(),    p.torque.data(), rolling_moments_live() ? p.rolling_moment.data() : nullptr,
+            p.position.data(), p.radius.data(), p.material.data()};
   }
 
   /// The pair loop over rows [begin, end) (engine/pair_pass.hpp). Returns the touching pairs.
@@ -644,15 +682,17 @@ class simulation {
   pair_loop_arrays pair_arrays() {
     particle_store& p = particles_;
     const pair_list& list = search_.pairs();
-    return {hot_arrays(), p.contact_view(), pair_table_.data(), list.row_start.data(), list.partner.data(),
-            p.body.data(), pair_history_.data(), pair_touching_.data(), share_values_.data(), share_slot_.data(), materials_.size(), settings_.time_step, has_bodies_};
+    return {hot_arrays(),         p.contact_view(),   pair_table_.data(),   list.row_start.data(),
+            list.partner.data(),  p.body.data(),      pair_history_.data(), pair_touching_.data(),
+            share_values_.data(), share_slot_.data(), materials_.size(),    settings_.time_step,
+            has_bodies_};
   }
   /// Wall w against its candidates [begin, end) (engine/plane_wall_pass.hpp); returns the
   /// force the spheres put on it.
   vec3 wall_range(std::size_t w, std::size_t begin, std::size_t end, std::size_t& contact_count, vec3& wall_torque) {
     using pass = engine::plane_wall_pass<ContactLaw>;
-    const typename pass::wall_arrays a{hot_arrays(), particles_.contact_view(), pair_table_.data(), materials_.size(),
-                                       settings_.time_step, spin_axis_live()};
+    const typename pass::wall_arrays a{hot_arrays(),      particles_.contact_view(), pair_table_.data(),
+                                       materials_.size(), settings_.time_step,       spin_axis_live()};
     return pass::range(law_, a, walls_[w], wall_candidates_[w].data(), wall_history_[w].data(), begin, end,
                        contact_count, wall_torque);
   }
@@ -677,7 +717,9 @@ class simulation {
     if (chunks == 1) return;
     share_slot_.resize(list.size());
     const auto chunk_of = [this](std::uint32_t sphere) {
-      return static_cast<std::size_t>(std::upper_bound(row_split_.begin(), row_split_.end(), sphere) - row_split_.begin()) - 1;
+      return static_cast<std::size_t>(std::upper_bound(row_split_.begin(), row_split_.end(), sphere) -
+                                      row_split_.begin()) -
+             1;
     };
     const auto for_each_straddling = [&](auto f) {  // in source-chunk, entry order
       for (std::size_t c = 0; c < chunks; ++c) {
@@ -721,8 +763,10 @@ class simulation {
   // one-thread path look as if it might change the closure's doubles.
   template <class F>
   TILTH_INLINE void for_each_chunk(F f) {
-    if (settings_.threads == 1) f(std::size_t{0});
-    else schedule_.run(settings_.threads, chunk_count(), f);
+    if (settings_.threads == 1)
+      f(std::size_t{0});
+    else
+      schedule_.run(settings_.threads, chunk_count(), f);
   }
 
   /// First sphere of chunk c: the pair-row split when it covers every sphere, so a chunk
@@ -785,7 +829,8 @@ class simulation {
           p.force[m] = vec3::Zero();
           p.torque[m] = vec3::Zero();
           p.rolling_moment[m] = 0.0;
-          if (reference) out.displacement_squared = std::max(out.displacement_squared, (p.position[m] - reference[m]).squaredNorm());
+          if (reference)
+            out.displacement_squared = std::max(out.displacement_squared, (p.position[m] - reference[m]).squaredNorm());
         }
         p.velocity[m] = b.velocity + w.cross(arm);
         p.angular_velocity[m] = w;
@@ -796,7 +841,6 @@ class simulation {
     return out;
   }
 
-
   static simulation_settings validated(simulation_settings s) {
     check::positive("time_step", s.time_step);
     check::finite("gravity", s.gravity);
@@ -804,7 +848,8 @@ class simulation {
     check::finite("domain_upper", s.domain_upper);
     for (int d = 0; d < 3; ++d)
       if (!(s.domain_upper[d] > s.domain_lower[d]))
-        throw parameter_error("domain_upper - domain_lower", s.domain_upper[d] - s.domain_lower[d], "(0, inf) on every axis");
+        throw parameter_error("domain_upper - domain_lower", s.domain_upper[d] - s.domain_lower[d],
+                              "(0, inf) on every axis");
     check::in_left_open("rayleigh_fraction_limit", s.rayleigh_fraction_limit, 0.0, 1.0);
     check::positive("hertz_steps_per_contact", s.hertz_steps_per_contact);
     check::in_left_open("runaway_displacement_fraction", s.runaway_displacement_fraction, 0.0, 10.0);
@@ -817,8 +862,7 @@ class simulation {
   }
 
   void require_material(material_id m, const char* what) const {
-    if (m >= materials_.size())
-      throw parameter_error(what, m, "[0, " + std::to_string(materials_.size()) + ")");
+    if (m >= materials_.size()) throw parameter_error(what, m, "[0, " + std::to_string(materials_.size()) + ")");
   }
 
   [[nodiscard]] double interaction_margin() const {
@@ -832,13 +876,11 @@ class simulation {
   void check_time_step() {
     const double stable = stable_time_step();
     if (settings_.time_step > stable && !settings_.allow_unstable_time_step) {
-      throw parameter_error("time_step", settings_.time_step,
-                            "(0, " + detail::format_number(stable) +
-                                "] s: the stable limit (min of " +
-                                detail::format_number(settings_.rayleigh_fraction_limit) +
-                                " x Rayleigh time and Hertz contact time / " +
-                                detail::format_number(settings_.hertz_steps_per_contact) +
-                                "); set allow_unstable_time_step to override");
+      throw parameter_error(
+          "time_step", settings_.time_step,
+          "(0, " + detail::format_number(stable) + "] s: the stable limit (min of " +
+              detail::format_number(settings_.rayleigh_fraction_limit) + " x Rayleigh time and Hertz contact time / " +
+              detail::format_number(settings_.hertz_steps_per_contact) + "); set allow_unstable_time_step to override");
     }
     time_step_checked_ = true;
   }
@@ -848,15 +890,14 @@ class simulation {
     if (max_speed_squared <= limit * limit) return;
     const particle_store& p = particles_;
     for (std::size_t i = 0; i < p.size(); ++i) {
-      const bool finite = p.position[i].allFinite() && p.velocity[i].allFinite() &&
-                          p.angular_velocity[i].allFinite();
+      const bool finite = p.position[i].allFinite() && p.velocity[i].allFinite() && p.angular_velocity[i].allFinite();
       const double speed = p.velocity[i].norm();
       if (!finite || speed > limit) {
-        const std::string what = !finite
-            ? "sphere id " + std::to_string(p.id[i]) + " has a non-finite position or velocity"
-            : "sphere id " + std::to_string(p.id[i]) + " runs away at " + detail::format_number(speed) +
-                  " m/s (" + detail::format_number(speed * settings_.time_step / p.radius[i]) +
-                  " radii per step) at " + vector_text(p.position[i]);
+        const std::string what =
+            !finite ? "sphere id " + std::to_string(p.id[i]) + " has a non-finite position or velocity"
+                    : "sphere id " + std::to_string(p.id[i]) + " runs away at " + detail::format_number(speed) +
+                          " m/s (" + detail::format_number(speed * settings_.time_step / p.radius[i]) +
+                          " radii per step) at " + vector_text(p.position[i]);
         throw stability_error(what, step_count_, stable_time_step());
       }
     }
@@ -913,9 +954,8 @@ class simulation {
       std::vector<std::uint32_t>& candidates = wall_candidates_[w];
       std::vector<std::uint32_t> slot(candidates.size());
       for (std::size_t c = 0; c < slot.size(); ++c) slot[c] = static_cast<std::uint32_t>(c);
-      std::sort(slot.begin(), slot.end(), [&](std::uint32_t a, std::uint32_t b) {
-        return new_index[candidates[a]] < new_index[candidates[b]];
-      });
+      std::sort(slot.begin(), slot.end(),
+                [&](std::uint32_t a, std::uint32_t b) { return new_index[candidates[a]] < new_index[candidates[b]]; });
       std::vector<std::uint32_t> remapped(slot.size());
       std::vector<history_type> remapped_history(slot.size());
       for (std::size_t c = 0; c < slot.size(); ++c) {
@@ -942,7 +982,9 @@ class simulation {
       fresh.clear();
       for (std::size_t i = 0; i < p.size(); ++i) {
         const double distance = wall.signed_distance(p.position[i]);
-        const double reach = p.radius[i] + law_.interaction_range(pair_table_[p.material[i] * materials + wall.material], p.radius[i], wall_radius);
+        const double reach =
+            p.radius[i] +
+            law_.interaction_range(pair_table_[p.material[i] * materials + wall.material], p.radius[i], wall_radius);
         if (distance > -skin && distance < reach + skin) fresh.push_back(static_cast<std::uint32_t>(i));
       }
       carry_history(wall_candidates_[w], wall_history_[w], fresh, carried_history_);
@@ -969,8 +1011,8 @@ class simulation {
     const particle_store& p = particles_;
     for (std::size_t i = 0; i < p.size(); ++i)
       if (!inside_domain(p.position[i]))
-        throw stability_error("sphere id " + std::to_string(p.id[i]) + " left the domain " + domain_text() +
-                                  " at " + vector_text(p.position[i]),
+        throw stability_error("sphere id " + std::to_string(p.id[i]) + " left the domain " + domain_text() + " at " +
+                                  vector_text(p.position[i]),
                               step_count_, stable_time_step());
   }
 
@@ -1000,7 +1042,7 @@ class simulation {
   bool has_bodies_ = false;
   std::vector<history_type> pair_history_;     ///< aligned with search_.pairs()
   std::vector<history_type> carried_history_;  ///< scratch for the carry at rebuilds
-  std::vector<touch> pair_touching_;    ///< aligned with the pairs: in reach last step
+  std::vector<touch> pair_touching_;           ///< aligned with the pairs: in reach last step
   std::vector<touch> carried_touching_;
   static constexpr double wall_radius = std::numeric_limits<double>::infinity();
   std::vector<std::vector<std::uint32_t>> wall_candidates_;  ///< [wall] sorted sphere indices
@@ -1013,23 +1055,23 @@ class simulation {
   engine::surface_set<ContactLaw> surfaces_;
   bool wall_candidates_current_ = false;
 
-  std::vector<std::uint32_t> row_split_{0, 0};  ///< chunk c owns rows [row_split_[c], row_split_[c+1])
-  std::vector<std::uint32_t> share_slot_;       ///< per list entry that straddles chunks: its place in the plan
-  std::vector<partner_share> share_values_;     ///< aligned with share_plan_
-  std::vector<share_target> share_plan_;        ///< by taking chunk, then source chunk and entry
+  std::vector<std::uint32_t> row_split_{0, 0};   ///< chunk c owns rows [row_split_[c], row_split_[c+1])
+  std::vector<std::uint32_t> share_slot_;        ///< per list entry that straddles chunks: its place in the plan
+  std::vector<partner_share> share_values_;      ///< aligned with share_plan_
+  std::vector<share_target> share_plan_;         ///< by taking chunk, then source chunk and entry
   std::vector<std::uint32_t> share_plan_start_;  ///< chunk t takes share_plan_[start[t], start[t+1])
   bool shares_pending_ = false;                  ///< the last force evaluation's shares not yet added
   chunk_schedule schedule_;
   std::vector<contact_tally> chunk_contacts_;
-  std::vector<vec3> chunk_wall_force_;          ///< [chunk][wall]
-  std::vector<vec3> chunk_wall_torque_;         ///< [chunk][wall]
-  std::vector<double> chunk_largest_;  ///< per chunk, for largest_over_chunks
+  std::vector<vec3> chunk_wall_force_;   ///< [chunk][wall]
+  std::vector<vec3> chunk_wall_torque_;  ///< [chunk][wall]
+  std::vector<double> chunk_largest_;    ///< per chunk, for largest_over_chunks
   std::vector<std::size_t> chunk_bounds_;
-  pair_list sorted_pairs_;             ///< the pair list remapped by the last spatial sort
+  pair_list sorted_pairs_;  ///< the pair list remapped by the last spatial sort
   unsigned builds_since_sort_ = 0;
   double drift_bound_ = 0.0;                  ///< m: no free sphere moved further since the list was built
   double member_displacement_squared_ = 0.0;  ///< largest squared clump-member drift since then
-  std::size_t list_size_ = 0;          ///< spheres when the list was built
+  std::size_t list_size_ = 0;                 ///< spheres when the list was built
 
   double time_ = 0.0;
   std::uint64_t step_count_ = 0;

@@ -7,27 +7,26 @@
 #include "tilth/study/gnuplot.hpp"
 
 TEST_SUITE("unit") {
-
-TEST_CASE("gnuplot strings: a quote is doubled, nothing else is touched") {
-  CHECK(tilth::study::gnuplot_string("plain") == "'plain'");
-  CHECK(tilth::study::gnuplot_string("it's") == "'it''s'");
-  CHECK(tilth::study::gnuplot_string("a\"b $(rm -rf) ; `x`") == "'a\"b $(rm -rf) ; `x`'");
-  CHECK(tilth::study::gnuplot_string(std::filesystem::path("/tmp/o'k/f.csv")) == "'/tmp/o''k/f.csv'");
-}
-
-TEST_CASE("a plot into a folder whose name has quotes and spaces is drawn") {
-  if (!tilth::study::gnuplot_available()) {
-    MESSAGE("gnuplot not installed: plot not tried");
-    return;
+  TEST_CASE("gnuplot strings: a quote is doubled, nothing else is touched") {
+    CHECK(tilth::study::gnuplot_string("plain") == "'plain'");
+    CHECK(tilth::study::gnuplot_string("it's") == "'it''s'");
+    CHECK(tilth::study::gnuplot_string("a\"b $(rm -rf) ; `x`") == "'a\"b $(rm -rf) ; `x`'");
+    CHECK(tilth::study::gnuplot_string(std::filesystem::path("/tmp/o'k/f.csv")) == "'/tmp/o''k/f.csv'");
   }
-  const std::filesystem::path dir = tilth_test::scratch("it's a \"plot\" dir");
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  const auto png = dir / "line's.png";
-  CHECK(tilth::study::plot_png(png, "plot x with lines title " + tilth::study::gnuplot_string("y = x's")));
-  CHECK(std::filesystem::file_size(png) > 1000);
-  CHECK_FALSE(std::filesystem::exists(dir / "line's.png.partial"));
-  std::filesystem::remove_all(dir);
-}
+
+  TEST_CASE("a plot into a folder whose name has quotes and spaces is drawn") {
+    if (!tilth::study::gnuplot_available()) {
+      MESSAGE("gnuplot not installed: plot not tried");
+      return;
+    }
+    const std::filesystem::path dir = tilth_test::scratch("it's a \"plot\" dir");
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+    const auto png = dir / "line's.png";
+    CHECK(tilth::study::plot_png(png, "plot x with lines title " + tilth::study::gnuplot_string("y = x's")));
+    CHECK(std::filesystem::file_size(png) > 1000);
+    CHECK_FALSE(std::filesystem::exists(dir / "line's.png.partial"));
+    std::filesystem::remove_all(dir);
+  }
 
 }  // TEST_SUITE

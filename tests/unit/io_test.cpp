@@ -10,34 +10,33 @@
 #include "tilth/io/vtk_particles.hpp"
 
 TEST_SUITE("unit") {
+  TEST_CASE("an interrupted write leaves the old file intact and no partial file behind the name") {
+    const auto dir = std::filesystem::temp_directory_path() / "tilth-io-test";
+    std::filesystem::remove_all(dir);
+    const auto path = dir / "table.csv";
+    tilth::io::write_file_atomically(path, [](std::ostream& out) { out << "a,b\n1,2\n"; });
+    CHECK_THROWS(tilth::io::write_file_atomically(path, [](std::ostream& out) {
+      out << "half a file";
+      throw std::runtime_error("killed");
+    }));
+    std::ifstream in(path);
+    std::stringstream text;
+    text << in.rdbuf();
+    CHECK(text.str() == "a,b\n1,2\n");
+    std::filesystem::remove_all(dir);
+  }
 
-TEST_CASE("an interrupted write leaves the old file intact and no partial file behind the name") {
-  const auto dir = std::filesystem::temp_directory_path() / "tilth-io-test";
-  std::filesystem::remove_all(dir);
-  const auto path = dir / "table.csv";
-  tilth::io::write_file_atomically(path, [](std::ostream& out) { out << "a,b\n1,2\n"; });
-  CHECK_THROWS(tilth::io::write_file_atomically(path, [](std::ostream& out) {
-    out << "half a file";
-    throw std::runtime_error("killed");
-  }));
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  CHECK(text.str() == "a,b\n1,2\n");
-  std::filesystem::remove_all(dir);
-}
-
-TEST_CASE("VTK particle file lists every sphere") {
-  tilth::particle_store p;
-  for (int i = 0; i < 3; ++i) p.add_sphere({tilth::vec3(i, 0, 0), 0.5, 0}, 1000);
-  const auto path = std::filesystem::temp_directory_path() / "tilth-io-test.vtp";
-  tilth::io::write_vtk_particles(path, p);
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  CHECK(text.str().find("NumberOfPoints=\"3\"") != std::string::npos);
-  CHECK(text.str().find("</VTKFile>") != std::string::npos);
-  std::filesystem::remove(path);
-}
+  TEST_CASE("VTK particle file lists every sphere") {
+    tilth::particle_store p;
+    for (int i = 0; i < 3; ++i) p.add_sphere({tilth::vec3(i, 0, 0), 0.5, 0}, 1000);
+    const auto path = std::filesystem::temp_directory_path() / "tilth-io-test.vtp";
+    tilth::io::write_vtk_particles(path, p);
+    std::ifstream in(path);
+    std::stringstream text;
+    text << in.rdbuf();
+    CHECK(text.str().find("NumberOfPoints=\"3\"") != std::string::npos);
+    CHECK(text.str().find("</VTKFile>") != std::string::npos);
+    std::filesystem::remove(path);
+  }
 
 }  // TEST_SUITE

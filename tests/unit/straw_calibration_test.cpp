@@ -42,109 +42,116 @@ struct counting_evaluator {
 }  // namespace
 
 TEST_SUITE("unit") {
+  TEST_CASE("straw calibration: Table 2 factors, centre and specimen seeds") {
+    const auto& f = tilth::study::straw_bond_factors();
+    CHECK(std::string(f[0].name) == "A1");
+    CHECK(std::string(f[11].name) == "D3");
+    CHECK(f[8].low == 2.0e7);
+    CHECK(f[8].high == 6.5e8);
+    const auto c = tilth::study::screening_centre();
+    CHECK(c.A1 == doctest::Approx(6.0e9));
+    CHECK(c.C2 == doctest::Approx(3.5e7));
+    // Seeds: deterministic, distinct across stages and runs.
+    CHECK(tilth::study::specimen_seed(1, "surface", 3) == tilth::study::specimen_seed(1, "surface", 3));
+    std::set<std::uint64_t> seeds;
+    for (const char* stage : {"screening", "path", "surface"})
+      for (int i = 0; i < 25; ++i) seeds.insert(tilth::study::specimen_seed(1, stage, i));
+    CHECK(seeds.size() == 75);
+  }
 
-TEST_CASE("straw calibration: Table 2 factors, centre and specimen seeds") {
-  const auto& f = tilth::study::straw_bond_factors();
-  CHECK(std::string(f[0].name) == "A1");
-  CHECK(std::string(f[11].name) == "D3");
-  CHECK(f[8].low == 2.0e7);
-  CHECK(f[8].high == 6.5e8);
-  const auto c = tilth::study::screening_centre();
-  CHECK(c.A1 == doctest::Approx(6.0e9));
-  CHECK(c.C2 == doctest::Approx(3.5e7));
-  // Seeds: deterministic, distinct across stages and runs.
-  CHECK(tilth::study::specimen_seed(1, "surface", 3) == tilth::study::specimen_seed(1, "surface", 3));
-  std::set<std::uint64_t> seeds;
-  for (const char* stage : {"screening", "path", "surface"})
-    for (int i = 0; i < 25; ++i) seeds.insert(tilth::study::specimen_seed(1, stage, i));
-  CHECK(seeds.size() == 75);
-}
+  TEST_CASE("straw calibration: ascent finds the active factors, crosses the target and hits it") {
+    tilth::study::straw_calibration_settings s;  // target 115.6 N, above the centre's 100 N: ascent
+    // A strict level: the active effects have p ~ 1e-10, while the A1*A3 interaction's partial
+    // aliases and the scatter reach p ~ 0.01 in a 20-run screening (a 5 % level would admit them).
+    s.significance = 1e-4;
+    counting_evaluator counter;
+    const tilth::study::calibration_evaluator evaluate = [&](const std::vector<tilth::study::calibration_run>& b) {
+      return counter(b);
+    };
+    const auto r = tilth::study::calibrate_straw(s, evaluate);
 
-TEST_CASE("straw calibration: ascent finds the active factors, crosses the target and hits it") {
-  tilth::study::straw_calibration_settings s;  // target 115.6 N, above the centre's 100 N: ascent
-  // A strict level: the active effects have p ~ 1e-10, while the A1*A3 interaction's partial
-  // aliases and the scatter reach p ~ 0.01 in a 20-run screening (a 5 % level would admit them).
-  s.significance = 1e-4;
-  counting_evaluator counter;
-  const tilth::study::calibration_evaluator evaluate = [&](const std::vector<tilth::study::calibration_run>& b) { return counter(b); };
-  const auto r = tilth::study::calibrate_straw(s, evaluate);
+    // Screening: 20 runs; exactly A1, A3, B3 significant, A1 first (largest |t|).
+    CHECK(r.screening.runs.size() == 20);
+    REQUIRE(r.screening.significant.size() == 3);
+    CHECK(r.screening.significant[0] == 0);
+    CHECK(std::set<int>(r.screening.significant.begin(), r.screening.significant.end()) == std::set<int>{0, 8, 9});
+    // The linear coefficients are the response's (the quadratic A1^2 = 1 lands in the intercept;
+    // A1*A3 aliases partly into other columns, hence the 0.5 N tolerance).
+    CHECK(r.screening.anova.terms[0].coefficient.value() == doctest::Approx(12.0).epsilon(0.05));
+    CHECK(r.screening.anova.terms[8].coefficient.value() == doctest::Approx(8.0).epsilon(0.07));
 
-  // Screening: 20 runs; exactly A1, A3, B3 significant, A1 first (largest |t|).
-  CHECK(r.screening.runs.size() == 20);
-  REQUIRE(r.screening.significant.size() == 3);
-  CHECK(r.screening.significant[0] == 0);
-  CHECK(std::set<int>(r.screening.significant.begin(), r.screening.significant.end()) == std::set<int>{0, 8, 9});
-  // The linear coefficients are the response's (the quadratic A1^2 = 1 lands in the intercept;
-  // A1*A3 aliases partly into other columns, hence the 0.5 N tolerance).
-  CHECK(r.screening.anova.terms[0].coefficient.value() == doctest::Approx(12.0).epsilon(0.05));
-  CHECK(r.screening.anova.terms[8].coefficient.value() == doctest::Approx(8.0).epsilon(0.07));
+    // Path: ascent from the centre, the leading factor 0.5 coded per step, the others in proportion.
+    CHECK_FALSE(r.path.descent);
+    CHECK(r.path.crossed);
+    CHECK(r.path.points.front().step == 0);
+    const auto& step1 = r.path.points.at(1);
+    CHECK(step1.coded[0] == doctest::Approx(0.5));
+    CHECK(step1.coded[1] / step1.coded[0] == doctest::Approx(r.path.coefficients[1] / r.path.coefficients[0]));
+    const double best = r.path.points[static_cast<std::size_t>(r.path.best)].response;
+    for (const auto& p : r.path.points) CHECK(std::abs(best - s.target) <= std::abs(p.response - s.target));
 
-  // Path: ascent from the centre, the leading factor 0.5 coded per step, the others in proportion.
-  CHECK_FALSE(r.path.descent);
-  CHECK(r.path.crossed);
-  CHECK(r.path.points.front().step == 0);
-  const auto& step1 = r.path.points.at(1);
-  CHECK(step1.coded[0] == doctest::Approx(0.5));
-  CHECK(step1.coded[1] / step1.coded[0] == doctest::Approx(r.path.coefficients[1] / r.path.coefficients[0]));
-  const double best = r.path.points[static_cast<std::size_t>(r.path.best)].response;
-  for (const auto& p : r.path.points) CHECK(std::abs(best - s.target) <= std::abs(p.response - s.target));
+    // Surface: 3 factors, 17 runs, quadratic fit close (the response is quadratic; only the
+    // scatter remains), with lack of fit and pure error from the 5 centre replicates.
+    CHECK(r.surface.factors == r.path.factors);
+    CHECK(r.surface.runs.size() == 17);
+    CHECK(r.surface.anova.r2 > 0.99);
+    REQUIRE(r.surface.anova.pure_error.has_value());
+    CHECK(r.surface.anova.pure_error->df == 4);
+    CHECK(r.surface.anova.lack_of_fit.has_value());
 
-  // Surface: 3 factors, 17 runs, quadratic fit close (the response is quadratic; only the
-  // scatter remains), with lack of fit and pure error from the 5 centre replicates.
-  CHECK(r.surface.factors == r.path.factors);
-  CHECK(r.surface.runs.size() == 17);
-  CHECK(r.surface.anova.r2 > 0.99);
-  REQUIRE(r.surface.anova.pure_error.has_value());
-  CHECK(r.surface.anova.pure_error->df == 4);
-  CHECK(r.surface.anova.lack_of_fit.has_value());
+    // Optimum: predicted on target, and the verification run within 1 % (the scatter is 0.2 N).
+    CHECK(r.optimum.inside_range);
+    CHECK(r.optimum.predicted == doctest::Approx(s.target).epsilon(1e-6));
+    CHECK(std::abs(r.optimum.relative_error) < 0.01);
+    CHECK(counter.stages == std::set<std::string>{"screening", "path", "surface", "verification"});
+    CHECK(counter.runs == 20 + static_cast<int>(r.path.points.size()) + 17 + 1);
+  }
 
-  // Optimum: predicted on target, and the verification run within 1 % (the scatter is 0.2 N).
-  CHECK(r.optimum.inside_range);
-  CHECK(r.optimum.predicted == doctest::Approx(s.target).epsilon(1e-6));
-  CHECK(std::abs(r.optimum.relative_error) < 0.01);
-  CHECK(counter.stages == std::set<std::string>{"screening", "path", "surface", "verification"});
-  CHECK(counter.runs == 20 + static_cast<int>(r.path.points.size()) + 17 + 1);
-}
+  TEST_CASE("straw calibration: descent below the centre, and padding when one factor matters") {
+    tilth::study::straw_calibration_settings s;
+    s.target = 85.0;  // below the centre: descent
+    s.significance = 1e-4;
+    const tilth::study::calibration_evaluator evaluate = [](const std::vector<tilth::study::calibration_run>& batch) {
+      std::vector<double> y;
+      for (const auto& r : batch)
+        y.push_back(100.0 + 20.0 * coded(r.bonds, 0) + 0.3 * (static_cast<double>(r.seed % 7) / 6.0 - 0.5));
+      return y;
+    };
+    const auto r = tilth::study::calibrate_straw(s, evaluate);
+    REQUIRE(r.screening.significant == std::vector<int>{0});
+    CHECK(r.path.descent);
+    CHECK(r.path.crossed);
+    CHECK(r.path.points.at(1).run.bonds.A1 < r.path.points.at(0).run.bonds.A1);
+    // A Box-Behnken design needs three factors: two padded ones join A1.
+    REQUIRE(r.surface.factors.size() == 3);
+    CHECK(r.surface.factors[0] == 0);
+    CHECK_FALSE(r.surface.padded[0]);
+    CHECK(r.surface.padded[1]);
+    CHECK(r.surface.padded[2]);
+    CHECK(std::abs(r.optimum.relative_error) < 0.01);
+  }
 
-TEST_CASE("straw calibration: descent below the centre, and padding when one factor matters") {
-  tilth::study::straw_calibration_settings s;
-  s.target = 85.0;  // below the centre: descent
-  s.significance = 1e-4;
-  const tilth::study::calibration_evaluator evaluate = [](const std::vector<tilth::study::calibration_run>& batch) {
-    std::vector<double> y;
-    for (const auto& r : batch) y.push_back(100.0 + 20.0 * coded(r.bonds, 0) + 0.3 * (static_cast<double>(r.seed % 7) / 6.0 - 0.5));
-    return y;
-  };
-  const auto r = tilth::study::calibrate_straw(s, evaluate);
-  REQUIRE(r.screening.significant == std::vector<int>{0});
-  CHECK(r.path.descent);
-  CHECK(r.path.crossed);
-  CHECK(r.path.points.at(1).run.bonds.A1 < r.path.points.at(0).run.bonds.A1);
-  // A Box-Behnken design needs three factors: two padded ones join A1.
-  REQUIRE(r.surface.factors.size() == 3);
-  CHECK(r.surface.factors[0] == 0);
-  CHECK_FALSE(r.surface.padded[0]);
-  CHECK(r.surface.padded[1]);
-  CHECK(r.surface.padded[2]);
-  CHECK(std::abs(r.optimum.relative_error) < 0.01);
-}
-
-TEST_CASE("straw calibration: bad settings and an unphysical path are errors naming the parameter") {
-  tilth::study::straw_calibration_settings s;
-  s.centre_points = 1;
-  const tilth::study::calibration_evaluator flat = [](const std::vector<tilth::study::calibration_run>& b) { return std::vector<double>(b.size(), 50.0); };
-  CHECK_THROWS_WITH_AS(tilth::study::calibrate_straw(s, flat), doctest::Contains("centre points"), tilth::parameter_error);
-  s = {};
-  // A load that never responds cannot be calibrated.
-  CHECK_THROWS_WITH_AS(tilth::study::calibrate_straw(s, flat), doctest::Contains("screening coefficients"), tilth::parameter_error);
-  // A target far below anything reachable: the descent drives A1 below zero and says so.
-  s.target = 1.0;
-  const tilth::study::calibration_evaluator linear = [](const std::vector<tilth::study::calibration_run>& batch) {
-    std::vector<double> y;
-    for (const auto& r : batch) y.push_back(100.0 + 20.0 * coded(r.bonds, 0) + 1e-3 * static_cast<double>(r.seed % 5));
-    return y;
-  };
-  CHECK_THROWS_WITH_AS(tilth::study::calibrate_straw(s, linear), doctest::Contains("A1"), tilth::parameter_error);
-}
+  TEST_CASE("straw calibration: bad settings and an unphysical path are errors naming the parameter") {
+    tilth::study::straw_calibration_settings s;
+    s.centre_points = 1;
+    const tilth::study::calibration_evaluator flat = [](const std::vector<tilth::study::calibration_run>& b) {
+      return std::vector<double>(b.size(), 50.0);
+    };
+    CHECK_THROWS_WITH_AS(tilth::study::calibrate_straw(s, flat), doctest::Contains("centre points"),
+                         tilth::parameter_error);
+    s = {};
+    // A load that never responds cannot be calibrated.
+    CHECK_THROWS_WITH_AS(tilth::study::calibrate_straw(s, flat), doctest::Contains("screening coefficients"),
+                         tilth::parameter_error);
+    // A target far below anything reachable: the descent drives A1 below zero and says so.
+    s.target = 1.0;
+    const tilth::study::calibration_evaluator linear = [](const std::vector<tilth::study::calibration_run>& batch) {
+      std::vector<double> y;
+      for (const auto& r : batch)
+        y.push_back(100.0 + 20.0 * coded(r.bonds, 0) + 1e-3 * static_cast<double>(r.seed % 5));
+      return y;
+    };
+    CHECK_THROWS_WITH_AS(tilth::study::calibrate_straw(s, linear), doctest::Contains("A1"), tilth::parameter_error);
+  }
 
 }  // TEST_SUITE

@@ -52,304 +52,325 @@ struct clamped_verlet {
 }  // namespace
 
 TEST_SUITE("validation") {
-
-TEST_CASE("a bond breaks in tension, shear, twist and bending at the analytic displacement within 1 %") {
-  const double r = 1e-3, rb = 1.2 * r;
-  const auto f = family();
-  const double area = pi * rb * rb;
-  struct mode_case { tilth::bond_load load; double expected; tilth::bond_failure failure; };
-  const mode_case modes[] = {
-      {tilth::bond_load::tension, f.critical_normal_stress / f.normal_stiffness_per_area, tilth::bond_failure::tension},
-      {tilth::bond_load::shear, f.critical_shear_stress / f.shear_stiffness_per_area, tilth::bond_failure::shear},
-      {tilth::bond_load::twist, f.critical_shear_stress / (f.shear_stiffness_per_area * rb), tilth::bond_failure::shear},
-      {tilth::bond_load::bending, f.critical_normal_stress / (f.normal_stiffness_per_area * rb), tilth::bond_failure::tension}};
-  for (const auto& m : modes) {
-    CAPTURE(static_cast<int>(m.load));
-    const double dt = 1e-3, rate = m.expected / 4000.0 / dt;  // 4000 steps to failure
-    const auto curve = tilth::pull_bonded_pair(r, f, m.load, rate, dt, 10000);
-    CHECK(break_at(curve) == doctest::Approx(m.expected).epsilon(0.01));
-    // Linear before failure: the analytic stiffness (S_n A, S_t A, S_t J, S_n J/2) at mid-way.
-    const auto& mid = curve[curve.size() / 2];
-    const double stiffness = m.load == tilth::bond_load::tension ? f.normal_stiffness_per_area * area
-                           : m.load == tilth::bond_load::shear   ? f.shear_stiffness_per_area * area
-                           : m.load == tilth::bond_load::twist   ? f.shear_stiffness_per_area * pi * std::pow(rb, 4) / 2
-                                                                  : f.normal_stiffness_per_area * pi * std::pow(rb, 4) / 4;
-    CHECK(mid.load == doctest::Approx(stiffness * mid.displacement).epsilon(0.005));
+  TEST_CASE("a bond breaks in tension, shear, twist and bending at the analytic displacement within 1 %") {
+    const double r = 1e-3, rb = 1.2 * r;
+    const auto f = family();
+    const double area = pi * rb * rb;
+    struct mode_case {
+      tilth::bond_load load;
+      double expected;
+      tilth::bond_failure failure;
+    };
+    const mode_case modes[] = {
+        {tilth::bond_load::tension, f.critical_normal_stress / f.normal_stiffness_per_area,
+         tilth::bond_failure::tension},
+        {tilth::bond_load::shear, f.critical_shear_stress / f.shear_stiffness_per_area, tilth::bond_failure::shear},
+        {tilth::bond_load::twist, f.critical_shear_stress / (f.shear_stiffness_per_area * rb),
+         tilth::bond_failure::shear},
+        {tilth::bond_load::bending, f.critical_normal_stress / (f.normal_stiffness_per_area * rb),
+         tilth::bond_failure::tension}};
+    for (const auto& m : modes) {
+      CAPTURE(static_cast<int>(m.load));
+      const double dt = 1e-3, rate = m.expected / 4000.0 / dt;  // 4000 steps to failure
+      const auto curve = tilth::pull_bonded_pair(r, f, m.load, rate, dt, 10000);
+      CHECK(break_at(curve) == doctest::Approx(m.expected).epsilon(0.01));
+      // Linear before failure: the analytic stiffness (S_n A, S_t A, S_t J, S_n J/2) at mid-way.
+      const auto& mid = curve[curve.size() / 2];
+      const double stiffness = m.load == tilth::bond_load::tension ? f.normal_stiffness_per_area * area
+                               : m.load == tilth::bond_load::shear ? f.shear_stiffness_per_area * area
+                               : m.load == tilth::bond_load::twist
+                                   ? f.shear_stiffness_per_area * pi * std::pow(rb, 4) / 2
+                                   : f.normal_stiffness_per_area * pi * std::pow(rb, 4) / 4;
+      CHECK(mid.load == doctest::Approx(stiffness * mid.displacement).epsilon(0.005));
+    }
   }
-}
 
-TEST_CASE("bond failure is recorded: event time, mode, centre and ids; intact series") {
-  const double r = 1e-3;
-  tilth::bond_table table(1);
-  table.set(0, 0, family());
-  tilth::bond_settings settings;
-  settings.min_steps_per_period = settings.warn_steps_per_period = 1e-300;
-  tilth::parallel_bonds bonds(table, settings);
-  tilth::bond_rig rig(1e-3);
-  auto& p = rig.particles();
-  p.add_sphere({tilth::vec3(0, 0, 2 * r), r, 0}, 1000.0);
-  p.add_sphere({tilth::vec3(0, 0, 0), r, 0}, 1000.0);
-  p.add_sphere({tilth::vec3(0, 0, 10 * r), r, 0}, 1000.0);  // too far: no bond
-  bonds.form_now(rig);
-  REQUIRE(bonds.intact_count() == 1);
-  p.velocity[0] = tilth::vec3(0, 0, 1e-4 / 1000.0 / 1e-3);  // 1e-4 m (the break) in 1000 steps
-  for (int s = 0; s < 1100 && bonds.intact_count() == 1; ++s) rig.step(bonds);
-  REQUIRE(bonds.break_events().size() == 1);
-  const auto& e = bonds.break_events()[0];
-  CHECK(e.mode == tilth::bond_failure::tension);
-  CHECK(e.time == doctest::Approx(1.0).epsilon(0.01));
-  CHECK(e.position.z() == doctest::Approx(r + 0.5e-4).epsilon(0.01));
-  CHECK(((e.id_i == 0 && e.id_j == 1) || (e.id_i == 1 && e.id_j == 0)));
-  CHECK(e.normal_stress >= 1e6);
-  REQUIRE(bonds.intact_series().size() == 2);
-  CHECK(bonds.intact_series()[1].second == 0);
-  CHECK(bonds.formed_count(0) == 1);
-  CHECK(bonds.intact_count(0) == 0);
-}
-
-TEST_CASE("a bonded pair turning rigidly keeps its bond forces, turned with it") {
-  const double r = 1e-3;
-  tilth::bond_table table(1);
-  table.set(0, 0, family(1e9, 1e9));
-  tilth::bond_settings settings;
-  settings.min_steps_per_period = settings.warn_steps_per_period = 1e-300;
-  const double dt = 1e-4;
-  for (int axis_case = 0; axis_case < 2; ++axis_case) {
-    CAPTURE(axis_case);
+  TEST_CASE("bond failure is recorded: event time, mode, centre and ids; intact series") {
+    const double r = 1e-3;
+    tilth::bond_table table(1);
+    table.set(0, 0, family());
+    tilth::bond_settings settings;
+    settings.min_steps_per_period = settings.warn_steps_per_period = 1e-300;
     tilth::parallel_bonds bonds(table, settings);
-    tilth::bond_rig rig(dt);
+    tilth::bond_rig rig(1e-3);
     auto& p = rig.particles();
     p.add_sphere({tilth::vec3(0, 0, 2 * r), r, 0}, 1000.0);
     p.add_sphere({tilth::vec3(0, 0, 0), r, 0}, 1000.0);
+    p.add_sphere({tilth::vec3(0, 0, 10 * r), r, 0}, 1000.0);  // too far: no bond
     bonds.form_now(rig);
-    // Load: stretch 1e-6 m and shear 2e-6 m along y.
-    p.velocity[0] = tilth::vec3(0, 2e-6, 1e-6) / (100 * dt);
-    for (int s = 0; s < 100; ++s) rig.step(bonds);
-    const tilth::bond before = bonds.bonds()[0];
-    // Turn the pair rigidly about the x axis through its centre (case 0) or about its own axis (case 1).
-    const tilth::vec3 omega = (axis_case == 0 ? tilth::vec3(1, 0, 0) : tilth::vec3(before.normal)) * (0.5 * pi / (10000 * dt));
-    // Chord velocities, so each step is an exact rotation and the pair is not stretched.
-    const Eigen::AngleAxisd turn(omega.norm() * dt, omega.normalized());
-    for (int s = 0; s < 10000; ++s) {
-      const tilth::vec3 centre = 0.5 * (p.position[0] + p.position[1]);
-      for (int k = 0; k < 2; ++k) {
-        const tilth::vec3 arm = p.position[k] - centre;
-        p.velocity[k] = (turn * arm - arm) / dt;
-        p.angular_velocity[k] = omega;
-      }
-      rig.step(bonds);
-    }
-    const tilth::bond& after = bonds.bonds()[0];
-    REQUIRE(after.family == 0);
-    CHECK(after.normal_force == doctest::Approx(before.normal_force).epsilon(1e-9));
-    CHECK(after.shear_force.norm() == doctest::Approx(before.shear_force.norm()).epsilon(1e-6));
-    CHECK(std::abs(after.shear_force.dot(after.normal)) < 1e-9 * before.shear_force.norm());
-    // The shear force turned with the pair: the same angle about the same axis as the pair.
-    const tilth::vec3 axis = omega.normalized();
-    const double turned = std::atan2(before.shear_force.cross(after.shear_force).dot(axis), before.shear_force.dot(after.shear_force));
-    const double expected = axis_case == 0 ? std::atan2(before.normal.cross(after.normal).dot(axis), before.normal.dot(after.normal))
-                                           : 0.5 * pi;
-    CHECK(turned == doctest::Approx(expected).epsilon(1e-3));
+    REQUIRE(bonds.intact_count() == 1);
+    p.velocity[0] = tilth::vec3(0, 0, 1e-4 / 1000.0 / 1e-3);  // 1e-4 m (the break) in 1000 steps
+    for (int s = 0; s < 1100 && bonds.intact_count() == 1; ++s) rig.step(bonds);
+    REQUIRE(bonds.break_events().size() == 1);
+    const auto& e = bonds.break_events()[0];
+    CHECK(e.mode == tilth::bond_failure::tension);
+    CHECK(e.time == doctest::Approx(1.0).epsilon(0.01));
+    CHECK(e.position.z() == doctest::Approx(r + 0.5e-4).epsilon(0.01));
+    CHECK(((e.id_i == 0 && e.id_j == 1) || (e.id_i == 1 && e.id_j == 0)));
+    CHECK(e.normal_stress >= 1e6);
+    REQUIRE(bonds.intact_series().size() == 2);
+    CHECK(bonds.intact_series()[1].second == 0);
+    CHECK(bonds.formed_count(0) == 1);
+    CHECK(bonds.intact_count(0) == 0);
   }
-}
 
-TEST_CASE("a bonded pair vibrates axially at sqrt(S_n A / m*) within 1 %") {
-  const double r = 1e-3, density = 1000.0;
-  tilth::material_table materials;
-  const auto grain = materials.add(tilth::material::from_youngs_modulus("grain", density, 1e7, 0.3));
-  materials.set_default_interaction(0.5, 0.3, 0.0);
-  tilth::bond_table table(1);
-  const auto f = family(1e12, 1e12);
-  table.set(0, 0, f);
-  const double m = density * 4.0 / 3.0 * pi * r * r * r, m_eff = 0.5 * m;
-  const double area = pi * 1.2 * r * 1.2 * r;
-  const double omega = std::sqrt(f.normal_stiffness_per_area * area / m_eff);
-  const double period = 2 * pi / omega;
-  tilth::simulation_settings settings;
-  settings.time_step = period / 200.0;
-  settings.gravity = tilth::vec3::Zero();
-  settings.domain_lower = tilth::vec3::Constant(-0.01);
-  settings.domain_upper = tilth::vec3::Constant(0.01);
-  tilth::simulation<tilth::hertz_mindlin, tilth::parallel_bonds, tilth::velocity_verlet, tilth::brute_force> sim(
-      materials, settings, {}, {}, tilth::parallel_bonds(table, {}));
-  const double gap = 2.1 * r;  // physically apart: only the bond acts
-  sim.add_sphere({tilth::vec3(0, 0, gap), r, grain, tilth::vec3(0, 0, 1e-3)});
-  sim.add_sphere({tilth::vec3(0, 0, 0), r, grain, tilth::vec3(0, 0, -1e-3)});
-  double previous = 1.0, first = -1.0, last = -1.0;
-  int crossings = 0;
-  sim.run(200 * 20, [&](const auto& s) {
-    const auto& p = s.particles();
-    const double v = p.velocity[0].z() - p.velocity[1].z();
-    if (previous > 0.0 && v <= 0.0) {
-      const double t = s.time() - s.time_step() * v / (v - previous);
-      if (first < 0.0) first = t;
-      last = t;
-      ++crossings;
+  TEST_CASE("a bonded pair turning rigidly keeps its bond forces, turned with it") {
+    const double r = 1e-3;
+    tilth::bond_table table(1);
+    table.set(0, 0, family(1e9, 1e9));
+    tilth::bond_settings settings;
+    settings.min_steps_per_period = settings.warn_steps_per_period = 1e-300;
+    const double dt = 1e-4;
+    for (int axis_case = 0; axis_case < 2; ++axis_case) {
+      CAPTURE(axis_case);
+      tilth::parallel_bonds bonds(table, settings);
+      tilth::bond_rig rig(dt);
+      auto& p = rig.particles();
+      p.add_sphere({tilth::vec3(0, 0, 2 * r), r, 0}, 1000.0);
+      p.add_sphere({tilth::vec3(0, 0, 0), r, 0}, 1000.0);
+      bonds.form_now(rig);
+      // Load: stretch 1e-6 m and shear 2e-6 m along y.
+      p.velocity[0] = tilth::vec3(0, 2e-6, 1e-6) / (100 * dt);
+      for (int s = 0; s < 100; ++s) rig.step(bonds);
+      const tilth::bond before = bonds.bonds()[0];
+      // Turn the pair rigidly about the x axis through its centre (case 0) or about its own axis (case 1).
+      const tilth::vec3 omega =
+          (axis_case == 0 ? tilth::vec3(1, 0, 0) : tilth::vec3(before.normal)) * (0.5 * pi / (10000 * dt));
+      // Chord velocities, so each step is an exact rotation and the pair is not stretched.
+      const Eigen::AngleAxisd turn(omega.norm() * dt, omega.normalized());
+      for (int s = 0; s < 10000; ++s) {
+        const tilth::vec3 centre = 0.5 * (p.position[0] + p.position[1]);
+        for (int k = 0; k < 2; ++k) {
+          const tilth::vec3 arm = p.position[k] - centre;
+          p.velocity[k] = (turn * arm - arm) / dt;
+          p.angular_velocity[k] = omega;
+        }
+        rig.step(bonds);
+      }
+      const tilth::bond& after = bonds.bonds()[0];
+      REQUIRE(after.family == 0);
+      CHECK(after.normal_force == doctest::Approx(before.normal_force).epsilon(1e-9));
+      CHECK(after.shear_force.norm() == doctest::Approx(before.shear_force.norm()).epsilon(1e-6));
+      CHECK(std::abs(after.shear_force.dot(after.normal)) < 1e-9 * before.shear_force.norm());
+      // The shear force turned with the pair: the same angle about the same axis as the pair.
+      const tilth::vec3 axis = omega.normalized();
+      const double turned =
+          std::atan2(before.shear_force.cross(after.shear_force).dot(axis), before.shear_force.dot(after.shear_force));
+      const double expected =
+          axis_case == 0 ? std::atan2(before.normal.cross(after.normal).dot(axis), before.normal.dot(after.normal))
+                         : 0.5 * pi;
+      CHECK(turned == doctest::Approx(expected).epsilon(1e-3));
     }
-    previous = v;
-  });
-  REQUIRE(sim.bonds().intact_count() == 1);
-  REQUIRE(crossings >= 10);
-  CHECK((last - first) / (crossings - 1) == doctest::Approx(period).epsilon(0.01));
-  CHECK(sim.stable_time_step() <= sim.bonds().shortest_period() / 10.0);
-}
+  }
 
-TEST_CASE("a bonded chain under its weight deflects like an Euler-Bernoulli cantilever within 10 %") {
-  // Equivalent section of a chain with bond spacing L0: E I = S_n (pi R_B^4 / 4) L0 (the bond's
-  // rotational stiffness per unit length); shear G A = S_t pi R_B^2 L0 adds < 0.1 % here.
-  const double r = 1e-3, density = 1000.0, spacing = 2.0 * r;
-  const int spheres = 21;
-  for (unsigned sort : {0u, 1u}) {
-    CAPTURE(sort);
+  TEST_CASE("a bonded pair vibrates axially at sqrt(S_n A / m*) within 1 %") {
+    const double r = 1e-3, density = 1000.0;
     tilth::material_table materials;
     const auto grain = materials.add(tilth::material::from_youngs_modulus("grain", density, 1e7, 0.3));
     materials.set_default_interaction(0.5, 0.3, 0.0);
     tilth::bond_table table(1);
-    auto f = family(1e12, 1e12);
-    f.radius_rule = tilth::bond_radius_rule::absolute;
-    f.radius_value = r;
-    f.damping_ratio = 0.3;
+    const auto f = family(1e12, 1e12);
     table.set(0, 0, f);
+    const double m = density * 4.0 / 3.0 * pi * r * r * r, m_eff = 0.5 * m;
+    const double area = pi * 1.2 * r * 1.2 * r;
+    const double omega = std::sqrt(f.normal_stiffness_per_area * area / m_eff);
+    const double period = 2 * pi / omega;
     tilth::simulation_settings settings;
-    settings.time_step = 2e-6;
-    settings.domain_lower = tilth::vec3::Constant(-0.1);
-    settings.domain_upper = tilth::vec3::Constant(0.1);
-    settings.spatial_sort_interval = sort;
-    tilth::simulation<tilth::hertz_mindlin, tilth::parallel_bonds, clamped_verlet, tilth::verlet_list<tilth::linked_cell>> sim(
-        materials, settings, {}, tilth::verlet_list<tilth::linked_cell>(2e-4), tilth::parallel_bonds(table, {}));
-    for (int k = spheres - 1; k >= 0; --k) sim.add_sphere({tilth::vec3(k * spacing, 0, 0), r, grain});  // root added last
-    auto& p = sim.particles();
-    const std::size_t root = spheres - 1;
-    p.inverse_mass[root] = 0.0;  // clamped: no translation, no rotation
-    p.inverse_moment_of_inertia[root] = 0.0;
-    const double tip_id = 0;
-    double sum = 0.0;
-    int samples = 0;
-    const std::uint64_t steps = 200000;
-    sim.run(steps, [&](const auto& s) {
-      if (s.step_count() < steps / 2) return;
-      for (std::size_t i = 0; i < s.particles().size(); ++i)
-        if (s.particles().id[i] == tip_id) sum += s.particles().position[i].z();
-      ++samples;
-    }, 100);
-    REQUIRE(sim.bonds().intact_count() == static_cast<std::size_t>(spheres - 1));
-    const double deflection = -sum / samples;
-    // Point loads m g at x_k = k L0 (k = 1..N-1) from the clamp: tip deflection sum P x^2 (3L - x) / (6 E I).
-    const double m = density * 4.0 / 3.0 * pi * r * r * r;
-    const double ei = f.normal_stiffness_per_area * pi * std::pow(r, 4) / 4.0 * spacing;
-    const double length = (spheres - 1) * spacing;
-    double expected = 0.0;
-    for (int k = 1; k < spheres; ++k) {
-      const double x = k * spacing;
-      expected += m * 9.81 * x * x * (3 * length - x) / (6 * ei);
-    }
-    MESSAGE("cantilever tip deflection " << deflection << " m, Euler-Bernoulli " << expected << " m");
-    CHECK(deflection == doctest::Approx(expected).epsilon(0.10));
-  }
-}
-
-TEST_CASE("bond time step: refused above the stiffest period / 10, warned below 20 steps") {
-  const double r = 1e-3, density = 1000.0;
-  tilth::material_table materials;
-  const auto grain = materials.add(tilth::material::from_youngs_modulus("grain", density, 1e7, 0.3));
-  tilth::bond_table table(1);
-  table.set(0, 0, family(1e12, 1e12));
-  const double m_eff = 0.5 * density * 4.0 / 3.0 * pi * r * r * r;
-  const double axial = 2 * pi * std::sqrt(m_eff / (1e10 * pi * 1.44 * r * r));
-  for (double steps_per_period : {5.0, 15.0, 40.0}) {
-    CAPTURE(steps_per_period);
-    tilth::simulation_settings settings;
-    settings.time_step = axial / steps_per_period;
+    settings.time_step = period / 200.0;
     settings.gravity = tilth::vec3::Zero();
+    settings.domain_lower = tilth::vec3::Constant(-0.01);
+    settings.domain_upper = tilth::vec3::Constant(0.01);
     tilth::simulation<tilth::hertz_mindlin, tilth::parallel_bonds, tilth::velocity_verlet, tilth::brute_force> sim(
         materials, settings, {}, {}, tilth::parallel_bonds(table, {}));
-    sim.add_sphere({tilth::vec3(0, 0, 2 * r), r, grain});
-    sim.add_sphere({tilth::vec3(0, 0, 0), r, grain});
-    if (steps_per_period < 10.0) {
-      CHECK_THROWS_AS(sim.run(1), tilth::parameter_error);
-      continue;
-    }
-    sim.run(1);
-    CHECK(sim.bonds().shortest_period() <= axial);
-    CHECK(sim.bonds().warnings().size() == (steps_per_period < 20.0 ? 1u : 0u));
+    const double gap = 2.1 * r;  // physically apart: only the bond acts
+    sim.add_sphere({tilth::vec3(0, 0, gap), r, grain, tilth::vec3(0, 0, 1e-3)});
+    sim.add_sphere({tilth::vec3(0, 0, 0), r, grain, tilth::vec3(0, 0, -1e-3)});
+    double previous = 1.0, first = -1.0, last = -1.0;
+    int crossings = 0;
+    sim.run(200 * 20, [&](const auto& s) {
+      const auto& p = s.particles();
+      const double v = p.velocity[0].z() - p.velocity[1].z();
+      if (previous > 0.0 && v <= 0.0) {
+        const double t = s.time() - s.time_step() * v / (v - previous);
+        if (first < 0.0) first = t;
+        last = t;
+        ++crossings;
+      }
+      previous = v;
+    });
+    REQUIRE(sim.bonds().intact_count() == 1);
+    REQUIRE(crossings >= 10);
+    CHECK((last - first) / (crossings - 1) == doctest::Approx(period).epsilon(0.01));
+    CHECK(sim.stable_time_step() <= sim.bonds().shortest_period() / 10.0);
   }
-}
 
-TEST_CASE("bond parameters are validated") {
-  tilth::bond_table table(2);
-  auto bad = family();
-  bad.normal_stiffness_per_area = -1.0;
-  CHECK_THROWS_AS(table.set(0, 1, bad), tilth::parameter_error);
-  bad = family();
-  bad.critical_shear_stress = 0.0;
-  CHECK_THROWS_AS(table.set(0, 1, bad), tilth::parameter_error);
-  bad = family();
-  bad.radius_rule = tilth::bond_radius_rule::absolute;
-  bad.radius_value = 0.0;
-  CHECK_THROWS_AS(table.set(0, 1, bad), tilth::parameter_error);
-  bad = family();
-  bad.damping_ratio = -0.1;
-  CHECK_THROWS_AS(table.set(0, 1, bad), tilth::parameter_error);
-  CHECK_THROWS_AS(table.set(0, 2, family()), tilth::parameter_error);
-  tilth::bond_settings s;
-  s.contact_radius_multiplier = 0.9;
-  CHECK_THROWS_AS(tilth::parallel_bonds(table, s), tilth::parameter_error);
-  s = {};
-  s.formation_time = -1.0;
-  CHECK_THROWS_AS(tilth::parallel_bonds(table, s), tilth::parameter_error);
-  try {
-    table.set(0, 1, [] { auto f = family(); f.critical_normal_stress = -5; return f; }());
-  } catch (const tilth::parameter_error& e) {
-    CHECK(std::string(e.what()).find("critical_normal_stress") != std::string::npos);
+  TEST_CASE("a bonded chain under its weight deflects like an Euler-Bernoulli cantilever within 10 %") {
+    // Equivalent section of a chain with bond spacing L0: E I = S_n (pi R_B^4 / 4) L0 (the bond's
+    // rotational stiffness per unit length); shear G A = S_t pi R_B^2 L0 adds < 0.1 % here.
+    const double r = 1e-3, density = 1000.0, spacing = 2.0 * r;
+    const int spheres = 21;
+    for (unsigned sort : {0u, 1u}) {
+      CAPTURE(sort);
+      tilth::material_table materials;
+      const auto grain = materials.add(tilth::material::from_youngs_modulus("grain", density, 1e7, 0.3));
+      materials.set_default_interaction(0.5, 0.3, 0.0);
+      tilth::bond_table table(1);
+      auto f = family(1e12, 1e12);
+      f.radius_rule = tilth::bond_radius_rule::absolute;
+      f.radius_value = r;
+      f.damping_ratio = 0.3;
+      table.set(0, 0, f);
+      tilth::simulation_settings settings;
+      settings.time_step = 2e-6;
+      settings.domain_lower = tilth::vec3::Constant(-0.1);
+      settings.domain_upper = tilth::vec3::Constant(0.1);
+      settings.spatial_sort_interval = sort;
+      tilth::simulation<tilth::hertz_mindlin, tilth::parallel_bonds, clamped_verlet,
+                        tilth::verlet_list<tilth::linked_cell>>
+          sim(materials, settings, {}, tilth::verlet_list<tilth::linked_cell>(2e-4), tilth::parallel_bonds(table, {}));
+      for (int k = spheres - 1; k >= 0; --k)
+        sim.add_sphere({tilth::vec3(k * spacing, 0, 0), r, grain});  // root added last
+      auto& p = sim.particles();
+      const std::size_t root = spheres - 1;
+      p.inverse_mass[root] = 0.0;  // clamped: no translation, no rotation
+      p.inverse_moment_of_inertia[root] = 0.0;
+      const double tip_id = 0;
+      double sum = 0.0;
+      int samples = 0;
+      const std::uint64_t steps = 200000;
+      sim.run(
+          steps,
+          [&](const auto& s) {
+            if (s.step_count() < steps / 2) return;
+            for (std::size_t i = 0; i < s.particles().size(); ++i)
+              if (s.particles().id[i] == tip_id) sum += s.particles().position[i].z();
+            ++samples;
+          },
+          100);
+      REQUIRE(sim.bonds().intact_count() == static_cast<std::size_t>(spheres - 1));
+      const double deflection = -sum / samples;
+      // Point loads m g at x_k = k L0 (k = 1..N-1) from the clamp: tip deflection sum P x^2 (3L - x) / (6 E I).
+      const double m = density * 4.0 / 3.0 * pi * r * r * r;
+      const double ei = f.normal_stiffness_per_area * pi * std::pow(r, 4) / 4.0 * spacing;
+      const double length = (spheres - 1) * spacing;
+      double expected = 0.0;
+      for (int k = 1; k < spheres; ++k) {
+        const double x = k * spacing;
+        expected += m * 9.81 * x * x * (3 * length - x) / (6 * ei);
+      }
+      MESSAGE("cantilever tip deflection " << deflection << " m, Euler-Bernoulli " << expected << " m");
+      CHECK(deflection == doctest::Approx(expected).epsilon(0.10));
+    }
   }
-}
+
+  TEST_CASE("bond time step: refused above the stiffest period / 10, warned below 20 steps") {
+    const double r = 1e-3, density = 1000.0;
+    tilth::material_table materials;
+    const auto grain = materials.add(tilth::material::from_youngs_modulus("grain", density, 1e7, 0.3));
+    tilth::bond_table table(1);
+    table.set(0, 0, family(1e12, 1e12));
+    const double m_eff = 0.5 * density * 4.0 / 3.0 * pi * r * r * r;
+    const double axial = 2 * pi * std::sqrt(m_eff / (1e10 * pi * 1.44 * r * r));
+    for (double steps_per_period : {5.0, 15.0, 40.0}) {
+      CAPTURE(steps_per_period);
+      tilth::simulation_settings settings;
+      settings.time_step = axial / steps_per_period;
+      settings.gravity = tilth::vec3::Zero();
+      tilth::simulation<tilth::hertz_mindlin, tilth::parallel_bonds, tilth::velocity_verlet, tilth::brute_force> sim(
+          materials, settings, {}, {}, tilth::parallel_bonds(table, {}));
+      sim.add_sphere({tilth::vec3(0, 0, 2 * r), r, grain});
+      sim.add_sphere({tilth::vec3(0, 0, 0), r, grain});
+      if (steps_per_period < 10.0) {
+        CHECK_THROWS_AS(sim.run(1), tilth::parameter_error);
+        continue;
+      }
+      sim.run(1);
+      CHECK(sim.bonds().shortest_period() <= axial);
+      CHECK(sim.bonds().warnings().size() == (steps_per_period < 20.0 ? 1u : 0u));
+    }
+  }
+
+  TEST_CASE("bond parameters are validated") {
+    tilth::bond_table table(2);
+    auto bad = family();
+    bad.normal_stiffness_per_area = -1.0;
+    CHECK_THROWS_AS(table.set(0, 1, bad), tilth::parameter_error);
+    bad = family();
+    bad.critical_shear_stress = 0.0;
+    CHECK_THROWS_AS(table.set(0, 1, bad), tilth::parameter_error);
+    bad = family();
+    bad.radius_rule = tilth::bond_radius_rule::absolute;
+    bad.radius_value = 0.0;
+    CHECK_THROWS_AS(table.set(0, 1, bad), tilth::parameter_error);
+    bad = family();
+    bad.damping_ratio = -0.1;
+    CHECK_THROWS_AS(table.set(0, 1, bad), tilth::parameter_error);
+    CHECK_THROWS_AS(table.set(0, 2, family()), tilth::parameter_error);
+    tilth::bond_settings s;
+    s.contact_radius_multiplier = 0.9;
+    CHECK_THROWS_AS(tilth::parallel_bonds(table, s), tilth::parameter_error);
+    s = {};
+    s.formation_time = -1.0;
+    CHECK_THROWS_AS(tilth::parallel_bonds(table, s), tilth::parameter_error);
+    try {
+      table.set(0, 1, [] {
+        auto f = family();
+        f.critical_normal_stress = -5;
+        return f;
+      }());
+    } catch (const tilth::parameter_error& e) {
+      CHECK(std::string(e.what()).find("critical_normal_stress") != std::string::npos);
+    }
+  }
 
 }  // TEST_SUITE
 
 TEST_SUITE("validation") {
+  TEST_CASE(
+      "JKR + bonds: a sphere hanging from a clamped one settles where bond spring and JKR force carry its weight") {
+    // Lower sphere j below clamped i, bond formed stress-free at touching (delta = 0). Up is +z.
+    // Equilibrium of j: -m g - F_JKR(delta) - k delta = 0, k = S_n A (the bond shortens by delta),
+    // F_JKR from the closed forms of docs/physics.md §3.2, solved here by bisection in a.
+    const double r = 1e-3, density = 2500.0, youngs = 1e7, poisson = 0.3, gamma = 0.05;
+    tilth::material_table materials;
+    const auto soil = materials.add(tilth::material::from_youngs_modulus("soil", density, youngs, poisson));
+    materials.set_default_interaction(0.3, 0.5, 0.0);
+    materials.set_default_cohesion(gamma);
+    tilth::bond_table table(1);
+    auto f = family(1e12, 1e12);
+    f.normal_stiffness_per_area = 1e8;
+    f.shear_stiffness_per_area = 4e7;
+    f.damping_ratio = 0.5;
+    table.set(0, 0, f);
+    tilth::simulation_settings settings;
+    settings.time_step = 1e-5;
+    settings.domain_lower = tilth::vec3::Constant(-0.01);
+    settings.domain_upper = tilth::vec3::Constant(0.01);
+    tilth::simulation<tilth::hertz_mindlin_jkr, tilth::parallel_bonds, clamped_verlet, tilth::brute_force> sim(
+        materials, settings, {}, {}, tilth::parallel_bonds(table, {}));
+    sim.add_sphere({tilth::vec3(0, 0, 2 * r), r, soil});
+    sim.add_sphere({tilth::vec3(0, 0, 0), r, soil});
+    sim.particles().inverse_mass[0] = 0.0;
+    sim.particles().inverse_moment_of_inertia[0] = 0.0;
+    sim.run(100000);
+    REQUIRE(sim.bonds().intact_count() == 1);
+    const double delta = 2 * r - (sim.particles().position[0] - sim.particles().position[1]).norm();
 
-TEST_CASE("JKR + bonds: a sphere hanging from a clamped one settles where bond spring and JKR force carry its weight") {
-  // Lower sphere j below clamped i, bond formed stress-free at touching (delta = 0). Up is +z.
-  // Equilibrium of j: -m g - F_JKR(delta) - k delta = 0, k = S_n A (the bond shortens by delta),
-  // F_JKR from the closed forms of docs/physics.md §3.2, solved here by bisection in a.
-  const double r = 1e-3, density = 2500.0, youngs = 1e7, poisson = 0.3, gamma = 0.05;
-  tilth::material_table materials;
-  const auto soil = materials.add(tilth::material::from_youngs_modulus("soil", density, youngs, poisson));
-  materials.set_default_interaction(0.3, 0.5, 0.0);
-  materials.set_default_cohesion(gamma);
-  tilth::bond_table table(1);
-  auto f = family(1e12, 1e12);
-  f.normal_stiffness_per_area = 1e8;
-  f.shear_stiffness_per_area = 4e7;
-  f.damping_ratio = 0.5;
-  table.set(0, 0, f);
-  tilth::simulation_settings settings;
-  settings.time_step = 1e-5;
-  settings.domain_lower = tilth::vec3::Constant(-0.01);
-  settings.domain_upper = tilth::vec3::Constant(0.01);
-  tilth::simulation<tilth::hertz_mindlin_jkr, tilth::parallel_bonds, clamped_verlet, tilth::brute_force> sim(
-      materials, settings, {}, {}, tilth::parallel_bonds(table, {}));
-  sim.add_sphere({tilth::vec3(0, 0, 2 * r), r, soil});
-  sim.add_sphere({tilth::vec3(0, 0, 0), r, soil});
-  sim.particles().inverse_mass[0] = 0.0;
-  sim.particles().inverse_moment_of_inertia[0] = 0.0;
-  sim.run(100000);
-  REQUIRE(sim.bonds().intact_count() == 1);
-  const double delta = 2 * r - (sim.particles().position[0] - sim.particles().position[1]).norm();
-
-  const double m = density * 4.0 / 3.0 * pi * r * r * r, g = 9.81;
-  const double R = 0.5 * r, E = youngs / (2.0 * (1.0 - poisson * poisson));
-  const double k = f.normal_stiffness_per_area * pi * 1.44 * r * r;
-  const auto overlap_of = [&](double a) { return a * a / R - 2.0 * std::sqrt(pi * gamma * a / E); };
-  const auto residual = [&](double a) {
-    const double jkr = 4.0 * E * a * a * a / (3.0 * R) - 4.0 * std::sqrt(pi * gamma * E * a * a * a);
-    return -m * g - jkr - k * overlap_of(a);
-  };
-  double lo = std::cbrt(pi * gamma * R * R / (4.0 * E)), hi = 10.0 * std::cbrt(9.0 * pi * gamma * R * R / E);  // stable branch
-  for (int it = 0; it < 200; ++it) ((residual(0.5 * (lo + hi)) > 0.0) == (residual(hi) > 0.0) ? hi : lo) = 0.5 * (lo + hi);
-  const double expected = overlap_of(0.5 * (lo + hi));
-  MESSAGE("hanging overlap " << delta << " m, analytic " << expected << " m");
-  CHECK(delta == doctest::Approx(expected).epsilon(0.005));
-}
+    const double m = density * 4.0 / 3.0 * pi * r * r * r, g = 9.81;
+    const double R = 0.5 * r, E = youngs / (2.0 * (1.0 - poisson * poisson));
+    const double k = f.normal_stiffness_per_area * pi * 1.44 * r * r;
+    const auto overlap_of = [&](double a) { return a * a / R - 2.0 * std::sqrt(pi * gamma * a / E); };
+    const auto residual = [&](double a) {
+      const double jkr = 4.0 * E * a * a * a / (3.0 * R) - 4.0 * std::sqrt(pi * gamma * E * a * a * a);
+      return -m * g - jkr - k * overlap_of(a);
+    };
+    double lo = std::cbrt(pi * gamma * R * R / (4.0 * E)),
+           hi = 10.0 * std::cbrt(9.0 * pi * gamma * R * R / E);  // stable branch
+    for (int it = 0; it < 200; ++it)
+      ((residual(0.5 * (lo + hi)) > 0.0) == (residual(hi) > 0.0) ? hi : lo) = 0.5 * (lo + hi);
+    const double expected = overlap_of(0.5 * (lo + hi));
+    MESSAGE("hanging overlap " << delta << " m, analytic " << expected << " m");
+    CHECK(delta == doctest::Approx(expected).epsilon(0.005));
+  }
 
 }  // TEST_SUITE

@@ -21,12 +21,14 @@ double hertz_potential(const Sim& sim) {
       const double delta = p.radius[i] + p.radius[j] - (p.position[i] - p.position[j]).norm();
       if (delta <= 0) continue;
       const double r = p.radius[i] * p.radius[j] / (p.radius[i] + p.radius[j]);
-      u += 8.0 / 15.0 * sim.pair(p.material[i], p.material[j]).effective_youngs_modulus * std::sqrt(r) * std::pow(delta, 2.5);
+      u += 8.0 / 15.0 * sim.pair(p.material[i], p.material[j]).effective_youngs_modulus * std::sqrt(r) *
+           std::pow(delta, 2.5);
     }
     for (const auto& w : sim.walls()) {
       const double delta = p.radius[i] - w.signed_distance(p.position[i]);
       if (delta <= 0) continue;
-      u += 8.0 / 15.0 * sim.pair(p.material[i], w.material).effective_youngs_modulus * std::sqrt(p.radius[i]) * std::pow(delta, 2.5);
+      u += 8.0 / 15.0 * sim.pair(p.material[i], w.material).effective_youngs_modulus * std::sqrt(p.radius[i]) *
+           std::pow(delta, 2.5);
     }
   }
   return u;
@@ -35,39 +37,41 @@ double hertz_potential(const Sim& sim) {
 }  // namespace
 
 TEST_SUITE("validation") {
-
-TEST_CASE("an elastic frictionless gas in a box conserves energy within 0.1 % over more than 10000 collisions") {
-  tilth::material_table materials;
-  const auto m = materials.add(tilth::material::from_youngs_modulus("grain", 2500, 1e7, 0.3));
-  materials.set_default_interaction(1.0, 0.0, 0.0);
-  const double radius = 1e-3, edge = 0.012, speed = 0.5;
-  const double mass = 2500 * 4.0 / 3.0 * M_PI * std::pow(radius, 3);
-  const double contact_time = tilth::hertz_contact_time(0.5 * mass, 0.5 * radius, 1e7 / (2 * 0.91), 2 * speed);
-  tilth::simulation_settings settings;
-  settings.time_step = contact_time / 50.0;
-  settings.gravity = tilth::vec3::Zero();
-  settings.domain_lower = tilth::vec3::Constant(-0.001);
-  settings.domain_upper = tilth::vec3::Constant(edge + 0.001);
-  tilth::simulation<tilth::hertz_mindlin> sim(materials, settings, {}, tilth::verlet_list<>(0.2 * radius));
-  for (const auto& w : tilth::box_walls(tilth::vec3::Zero(), tilth::vec3::Constant(edge), m)) sim.add_wall(w);
-  tilth::random_stream random(7);
-  for (int z = 0; z < 4; ++z)
-    for (int y = 0; y < 4; ++y)
-      for (int x = 0; x < 4; ++x) {
-        tilth::vec3 v(random.uniform(-1, 1), random.uniform(-1, 1), random.uniform(-1, 1));
-        sim.add_sphere({tilth::vec3(x + 0.5, y + 0.5, z + 0.5) * (edge / 4), radius, m, speed * v.normalized()});
-      }
-  const double e0 = sim.kinetic_energy() + hertz_potential(sim);
-  double worst = 0.0;
-  std::size_t contact_steps = 0;
-  sim.run(200000, [&](const auto& s) {
-    contact_steps += s.contact_count() + s.wall_contact_count();
-    worst = std::max(worst, std::abs(s.kinetic_energy() + hertz_potential(s) - e0) / e0);
-  }, 100);
-  const double collisions = static_cast<double>(contact_steps) * 100.0 / 50.0;  // ~50 steps per contact
-  MESSAGE("collisions ~ " << collisions << ", worst relative energy error " << worst);
-  CHECK(collisions > 10000);
-  CHECK(worst < 1e-3);
-}
+  TEST_CASE("an elastic frictionless gas in a box conserves energy within 0.1 % over more than 10000 collisions") {
+    tilth::material_table materials;
+    const auto m = materials.add(tilth::material::from_youngs_modulus("grain", 2500, 1e7, 0.3));
+    materials.set_default_interaction(1.0, 0.0, 0.0);
+    const double radius = 1e-3, edge = 0.012, speed = 0.5;
+    const double mass = 2500 * 4.0 / 3.0 * M_PI * std::pow(radius, 3);
+    const double contact_time = tilth::hertz_contact_time(0.5 * mass, 0.5 * radius, 1e7 / (2 * 0.91), 2 * speed);
+    tilth::simulation_settings settings;
+    settings.time_step = contact_time / 50.0;
+    settings.gravity = tilth::vec3::Zero();
+    settings.domain_lower = tilth::vec3::Constant(-0.001);
+    settings.domain_upper = tilth::vec3::Constant(edge + 0.001);
+    tilth::simulation<tilth::hertz_mindlin> sim(materials, settings, {}, tilth::verlet_list<>(0.2 * radius));
+    for (const auto& w : tilth::box_walls(tilth::vec3::Zero(), tilth::vec3::Constant(edge), m)) sim.add_wall(w);
+    tilth::random_stream random(7);
+    for (int z = 0; z < 4; ++z)
+      for (int y = 0; y < 4; ++y)
+        for (int x = 0; x < 4; ++x) {
+          tilth::vec3 v(random.uniform(-1, 1), random.uniform(-1, 1), random.uniform(-1, 1));
+          sim.add_sphere({tilth::vec3(x + 0.5, y + 0.5, z + 0.5) * (edge / 4), radius, m, speed * v.normalized()});
+        }
+    const double e0 = sim.kinetic_energy() + hertz_potential(sim);
+    double worst = 0.0;
+    std::size_t contact_steps = 0;
+    sim.run(
+        200000,
+        [&](const auto& s) {
+          contact_steps += s.contact_count() + s.wall_contact_count();
+          worst = std::max(worst, std::abs(s.kinetic_energy() + hertz_potential(s) - e0) / e0);
+        },
+        100);
+    const double collisions = static_cast<double>(contact_steps) * 100.0 / 50.0;  // ~50 steps per contact
+    MESSAGE("collisions ~ " << collisions << ", worst relative energy error " << worst);
+    CHECK(collisions > 10000);
+    CHECK(worst < 1e-3);
+  }
 
 }  // TEST_SUITE

@@ -40,8 +40,10 @@ hertz_theory theory(const impact_setup& s) {
   const double m = wall ? m1 : m1 * m2 / (m1 + m2);
   const double r = wall ? s.radius : s.radius * r2 / (s.radius + r2);
   double compliance = (1 - s.poisson_ratio * s.poisson_ratio) / s.youngs_modulus;
-  if (!wall) compliance += (1 - nu2 * nu2) / e2;
-  else if (s.wall_youngs_modulus) compliance += (1 - s.wall_poisson_ratio * s.wall_poisson_ratio) / *s.wall_youngs_modulus;
+  if (!wall)
+    compliance += (1 - nu2 * nu2) / e2;
+  else if (s.wall_youngs_modulus)
+    compliance += (1 - s.wall_poisson_ratio * s.wall_poisson_ratio) / *s.wall_youngs_modulus;
   const double e = 1.0 / compliance;
   const double v = s.speed;
   const double delta = std::pow(15.0 * m * v * v / (16.0 * e * std::sqrt(r)), 0.4);
@@ -50,106 +52,120 @@ hertz_theory theory(const impact_setup& s) {
 
 impact_setup soft_grain() {  // a soft 2 mm grain at 0.5 m/s
   impact_setup s;
-  s.radius = 2e-3; s.density = 2500; s.youngs_modulus = 1e7; s.poisson_ratio = 0.3; s.speed = 0.5;
+  s.radius = 2e-3;
+  s.density = 2500;
+  s.youngs_modulus = 1e7;
+  s.poisson_ratio = 0.3;
+  s.speed = 0.5;
   return s;
 }
 impact_setup straw_skin() {  // the study's skin sphere (G 7.43e7, nu 0.1) on pulp, 1 m/s
   impact_setup s;
-  s.radius = 0.75e-3; s.density = 614; s.youngs_modulus = 2 * 7.43e7 * 1.1; s.poisson_ratio = 0.10; s.speed = 1.0;
-  s.radius2 = 1.0e-3; s.density2 = 185; s.youngs_modulus2 = 2 * 1.92e7 * 1.26; s.poisson_ratio2 = 0.26;
+  s.radius = 0.75e-3;
+  s.density = 614;
+  s.youngs_modulus = 2 * 7.43e7 * 1.1;
+  s.poisson_ratio = 0.10;
+  s.speed = 1.0;
+  s.radius2 = 1.0e-3;
+  s.density2 = 185;
+  s.youngs_modulus2 = 2 * 1.92e7 * 1.26;
+  s.poisson_ratio2 = 0.26;
   return s;
 }
 impact_setup steel_ball() {  // a 5 mm steel ball at 1 m/s: overlap / radius ~ 0.2 %
   impact_setup s;
-  s.radius = 5e-3; s.density = 7800; s.youngs_modulus = 2.1e11; s.poisson_ratio = 0.3; s.speed = 1.0;
+  s.radius = 5e-3;
+  s.density = 7800;
+  s.youngs_modulus = 2.1e11;
+  s.poisson_ratio = 0.3;
+  s.speed = 1.0;
   return s;
 }
 
 }  // namespace
 
 TEST_SUITE("validation") {
-
-TEST_CASE("elastic head-on impacts match Hertz duration, peak force and peak overlap within 0.5 %") {
-  constexpr double tolerance = 0.005;
-  std::vector<std::pair<const char*, impact_setup>> cases;
-  for (auto [name, s] : {std::pair{"soft grain", soft_grain()}, std::pair{"straw skin on pulp", straw_skin()},
-                         std::pair{"steel ball", steel_ball()}}) {
-    s.target = impact_setup::target_kind::sphere;
-    cases.emplace_back(name, s);
-    s.target = impact_setup::target_kind::wall;  // rigid wall
-    cases.emplace_back(name, s);
-    s.wall_youngs_modulus = 2.1e11;  // steel wall
-    s.wall_poisson_ratio = 0.3;
-    cases.emplace_back(name, s);
+  TEST_CASE("elastic head-on impacts match Hertz duration, peak force and peak overlap within 0.5 %") {
+    constexpr double tolerance = 0.005;
+    std::vector<std::pair<const char*, impact_setup>> cases;
+    for (auto [name, s] : {std::pair{"soft grain", soft_grain()}, std::pair{"straw skin on pulp", straw_skin()},
+                           std::pair{"steel ball", steel_ball()}}) {
+      s.target = impact_setup::target_kind::sphere;
+      cases.emplace_back(name, s);
+      s.target = impact_setup::target_kind::wall;  // rigid wall
+      cases.emplace_back(name, s);
+      s.wall_youngs_modulus = 2.1e11;  // steel wall
+      s.wall_poisson_ratio = 0.3;
+      cases.emplace_back(name, s);
+    }
+    for (const auto& named_case : cases) {  // no structured binding: clang 14 cannot capture one
+      const char* name = named_case.first;
+      const impact_setup& s = named_case.second;
+      CAPTURE(name);
+      CAPTURE(static_cast<int>(s.target));
+      CAPTURE(s.wall_youngs_modulus.value_or(0.0));
+      const tilth::impact_result r = tilth::run_impact(s);
+      const hertz_theory t = theory(s);
+      CHECK(r.contact_duration == doctest::Approx(t.duration).epsilon(tolerance));
+      CHECK(r.max_overlap == doctest::Approx(t.max_overlap).epsilon(tolerance));
+      CHECK(r.max_normal_force == doctest::Approx(t.max_force).epsilon(tolerance));
+      CHECK(r.normal_restitution == doctest::Approx(1.0).epsilon(1e-3));
+    }
   }
-  for (const auto& named_case : cases) {  // no structured binding: clang 14 cannot capture one
-    const char* name = named_case.first;
-    const impact_setup& s = named_case.second;
-    CAPTURE(name);
-    CAPTURE(static_cast<int>(s.target));
-    CAPTURE(s.wall_youngs_modulus.value_or(0.0));
+
+  TEST_CASE("measured restitution equals the input within 1e-3 for e = 0.1 ... 0.9 over a speed range of 100") {
+    constexpr double tolerance = 1e-3;
+    for (auto target : {impact_setup::target_kind::wall, impact_setup::target_kind::sphere}) {
+      for (double e = 0.1; e < 0.95; e += 0.1) {
+        for (double speed : {0.01, 0.1, 1.0}) {
+          impact_setup s = straw_skin();
+          s.target = target;
+          s.restitution = e;
+          s.speed = speed;
+          const tilth::impact_result r = tilth::run_impact(s);
+          CAPTURE(e);
+          CAPTURE(speed);
+          CHECK(std::abs(r.normal_restitution - e) < tolerance);
+        }
+      }
+    }
+  }
+
+  TEST_CASE("oblique sliding impact: tangential restitution and rebound spin within 1 % of rigid-body theory") {
+    // Gross sliding throughout needs tan(theta) > 3.5 mu (1 + e); all cases below are beyond it.
+    constexpr double tolerance = 0.01;
+    for (double e : {0.5, 0.9}) {
+      for (double mu : {0.1, 0.2}) {
+        for (double angle : {50.0, 65.0, 80.0}) {
+          impact_setup s = steel_ball();
+          s.target = impact_setup::target_kind::wall;
+          s.restitution = e;
+          s.friction = mu;
+          s.angle_deg = angle;
+          const double theta = angle * std::numbers::pi / 180.0;
+          if (std::tan(theta) <= 3.5 * mu * (1 + e)) continue;
+          const tilth::impact_result r = tilth::run_impact(s);
+          const double et = 1.0 - mu * (1.0 + e) / std::tan(theta);
+          const double spin = -5.0 * mu * (1.0 + e) * s.speed * std::cos(theta) / (2.0 * s.radius);
+          CAPTURE(e);
+          CAPTURE(mu);
+          CAPTURE(angle);
+          REQUIRE(r.tangential_restitution.has_value());
+          CHECK(*r.tangential_restitution == doctest::Approx(et).epsilon(tolerance));
+          CHECK(r.angular_velocity_after == doctest::Approx(spin).epsilon(tolerance));
+          CHECK(r.normal_restitution == doctest::Approx(e).epsilon(1e-3));
+        }
+      }
+    }
+  }
+
+  TEST_CASE("head-on impact reports no tangential restitution and a zero rebound angle") {
+    impact_setup s = soft_grain();
+    s.target = impact_setup::target_kind::wall;
+    s.restitution = 0.6;
     const tilth::impact_result r = tilth::run_impact(s);
-    const hertz_theory t = theory(s);
-    CHECK(r.contact_duration == doctest::Approx(t.duration).epsilon(tolerance));
-    CHECK(r.max_overlap == doctest::Approx(t.max_overlap).epsilon(tolerance));
-    CHECK(r.max_normal_force == doctest::Approx(t.max_force).epsilon(tolerance));
-    CHECK(r.normal_restitution == doctest::Approx(1.0).epsilon(1e-3));
+    CHECK_FALSE(r.tangential_restitution.has_value());
+    CHECK(r.rebound_angle_deg == doctest::Approx(0.0));
   }
-}
-
-TEST_CASE("measured restitution equals the input within 1e-3 for e = 0.1 ... 0.9 over a speed range of 100") {
-  constexpr double tolerance = 1e-3;
-  for (auto target : {impact_setup::target_kind::wall, impact_setup::target_kind::sphere}) {
-    for (double e = 0.1; e < 0.95; e += 0.1) {
-      for (double speed : {0.01, 0.1, 1.0}) {
-        impact_setup s = straw_skin();
-        s.target = target;
-        s.restitution = e;
-        s.speed = speed;
-        const tilth::impact_result r = tilth::run_impact(s);
-        CAPTURE(e);
-        CAPTURE(speed);
-        CHECK(std::abs(r.normal_restitution - e) < tolerance);
-      }
-    }
-  }
-}
-
-TEST_CASE("oblique sliding impact: tangential restitution and rebound spin within 1 % of rigid-body theory") {
-  // Gross sliding throughout needs tan(theta) > 3.5 mu (1 + e); all cases below are beyond it.
-  constexpr double tolerance = 0.01;
-  for (double e : {0.5, 0.9}) {
-    for (double mu : {0.1, 0.2}) {
-      for (double angle : {50.0, 65.0, 80.0}) {
-        impact_setup s = steel_ball();
-        s.target = impact_setup::target_kind::wall;
-        s.restitution = e;
-        s.friction = mu;
-        s.angle_deg = angle;
-        const double theta = angle * std::numbers::pi / 180.0;
-        if (std::tan(theta) <= 3.5 * mu * (1 + e)) continue;
-        const tilth::impact_result r = tilth::run_impact(s);
-        const double et = 1.0 - mu * (1.0 + e) / std::tan(theta);
-        const double spin = -5.0 * mu * (1.0 + e) * s.speed * std::cos(theta) / (2.0 * s.radius);
-        CAPTURE(e);
-        CAPTURE(mu);
-        CAPTURE(angle);
-        REQUIRE(r.tangential_restitution.has_value());
-        CHECK(*r.tangential_restitution == doctest::Approx(et).epsilon(tolerance));
-        CHECK(r.angular_velocity_after == doctest::Approx(spin).epsilon(tolerance));
-        CHECK(r.normal_restitution == doctest::Approx(e).epsilon(1e-3));
-      }
-    }
-  }
-}
-
-TEST_CASE("head-on impact reports no tangential restitution and a zero rebound angle") {
-  impact_setup s = soft_grain();
-  s.target = impact_setup::target_kind::wall;
-  s.restitution = 0.6;
-  const tilth::impact_result r = tilth::run_impact(s);
-  CHECK_FALSE(r.tangential_restitution.has_value());
-  CHECK(r.rebound_angle_deg == doctest::Approx(0.0));
-}
 
 }  // TEST_SUITE

@@ -65,200 +65,202 @@ double root(F f, double lo, double hi) {
 }  // namespace
 
 TEST_SUITE("validation") {
+  TEST_CASE("JKR, EDEM convention: zero-load overlap, F(0), force minimum and release within 0.5 %") {
+    for (const auto& c : cases) {
+      CAPTURE(c.name);
+      const double R = c.effective_radius(), E = c.effective_youngs(), gamma = c.gamma;
+      const auto p = pair_of(c);
+      const tilth::jkr law;
+      // Closed forms (docs/physics.md §3.1-3.2, EDEM gamma).
+      const double a0 = std::cbrt(9.0 * pi * gamma * R * R / E);
+      const double zero_load_overlap = a0 * a0 / (3.0 * R);
+      const double a_min = std::cbrt(9.0 * pi * gamma * R * R / (4.0 * E));
+      const double overlap_at_min = a_min * a_min / R - 2.0 * std::sqrt(pi * gamma * a_min / E);
+      const double a_c = std::cbrt(9.0 * pi * gamma * R * R / (2.0 * E) * (0.75 - 1.0 / std::sqrt(2.0)));
+      const double release = a_c * a_c / R - 2.0 * std::sqrt(pi * gamma * a_c / E);
 
-TEST_CASE("JKR, EDEM convention: zero-load overlap, F(0), force minimum and release within 0.5 %") {
-  for (const auto& c : cases) {
-    CAPTURE(c.name);
-    const double R = c.effective_radius(), E = c.effective_youngs(), gamma = c.gamma;
-    const auto p = pair_of(c);
+      const auto f = [&](double d) { return force_at(law, p, R, d); };
+      CHECK(f(0.0) == doctest::Approx(-8.0 / 3.0 * pi * gamma * R).epsilon(0.005));
+      CHECK(root(f, 0.0, 10.0 * zero_load_overlap) == doctest::Approx(zero_load_overlap).epsilon(0.005));
+      // The minimum by golden section on [release, 0].
+      double lo = release * 0.999, hi = 0.0;
+      for (int k = 0; k < 200; ++k) {
+        const double m1 = hi - 0.618 * (hi - lo), m2 = lo + 0.618 * (hi - lo);
+        (f(m1) < f(m2) ? hi : lo) = f(m1) < f(m2) ? m2 : m1;
+      }
+      CHECK(f(0.5 * (lo + hi)) == doctest::Approx(-3.0 * pi * gamma * R).epsilon(0.005));
+      CHECK(0.5 * (lo + hi) == doctest::Approx(overlap_at_min).epsilon(0.005));
+      // Attraction just above delta_c, nothing just below, and the law's reach is -delta_c.
+      CHECK(f(release * 0.995) < -pi * gamma * R);
+      CHECK(f(release * 1.005) == 0.0);
+      const double r2 = c.wall ? std::numeric_limits<double>::infinity() : c.radius;
+      CHECK(law.interaction_range(p, c.radius, r2) == doctest::Approx(-release).epsilon(1e-12));
+
+      // The same through the quasi-static curve: the retraction lets go at delta_c.
+      tilth::contact_curve_setup s;
+      s.wall = c.wall;
+      s.radius = c.radius;
+      s.youngs_modulus = c.youngs;
+      s.poisson_ratio = c.poisson;
+      s.surface_energy = gamma;
+      s.max_overlap = 5.0 * zero_load_overlap;
+      s.points = 20001;
+      const auto curve = tilth::contact_curve(s, law);
+      double last_attached = 0.0;
+      for (const auto& point : curve)
+        if (!point.approach && point.normal_force != 0.0) last_attached = point.overlap;
+      CHECK(last_attached == doctest::Approx(release).epsilon(0.005));
+    }
+  }
+
+  TEST_CASE("JKR contact radius: on the stable branch, inverts delta(a) to round-off, never NaN") {
+    const jkr_case& c = cases[0];
+    const double R = c.effective_radius(), E = c.effective_youngs();
     const tilth::jkr law;
-    // Closed forms (docs/physics.md §3.1-3.2, EDEM gamma).
-    const double a0 = std::cbrt(9.0 * pi * gamma * R * R / E);
-    const double zero_load_overlap = a0 * a0 / (3.0 * R);
+    const double release = law.release_overlap(pair_of(c), R);
+    const double s_turn = std::cbrt(0.5 * std::sqrt(pi * c.gamma / E) * R);
+    for (int k = 0; k <= 1000; ++k) {
+      const double delta = release + (1e-4 * R - release) * std::pow(k / 1000.0, 3.0);
+      const double a = tilth::jkr::contact_radius(delta, R, E, c.gamma);
+      REQUIRE(std::isfinite(a));
+      CHECK(a >= s_turn * s_turn * (1.0 - 1e-12));  // large-a branch
+      const double back = a * a / R - 2.0 * std::sqrt(pi * c.gamma * a / E);
+      CHECK(std::abs(back - delta) <= 1e-10 * std::abs(release));
+    }
+  }
+
+  TEST_CASE("JKR, LAMMPS convention: no force before touching, release at the force minimum; Thornton cap") {
+    const jkr_case& c = cases[1];
+    const double R = c.effective_radius(), E = c.effective_youngs(), gamma = c.gamma;
+    tilth::jkr law;
+    law.form = tilth::jkr::convention::lammps;
+    law.cap = tilth::jkr::friction_cap::thornton;
+    const auto p = pair_of(c);
     const double a_min = std::cbrt(9.0 * pi * gamma * R * R / (4.0 * E));
     const double overlap_at_min = a_min * a_min / R - 2.0 * std::sqrt(pi * gamma * a_min / E);
-    const double a_c = std::cbrt(9.0 * pi * gamma * R * R / (2.0 * E) * (0.75 - 1.0 / std::sqrt(2.0)));
-    const double release = a_c * a_c / R - 2.0 * std::sqrt(pi * gamma * a_c / E);
-
-    const auto f = [&](double d) { return force_at(law, p, R, d); };
-    CHECK(f(0.0) == doctest::Approx(-8.0 / 3.0 * pi * gamma * R).epsilon(0.005));
-    CHECK(root(f, 0.0, 10.0 * zero_load_overlap) == doctest::Approx(zero_load_overlap).epsilon(0.005));
-    // The minimum by golden section on [release, 0].
-    double lo = release * 0.999, hi = 0.0;
-    for (int k = 0; k < 200; ++k) {
-      const double m1 = hi - 0.618 * (hi - lo), m2 = lo + 0.618 * (hi - lo);
-      (f(m1) < f(m2) ? hi : lo) = f(m1) < f(m2) ? m2 : m1;
-    }
-    CHECK(f(0.5 * (lo + hi)) == doctest::Approx(-3.0 * pi * gamma * R).epsilon(0.005));
-    CHECK(0.5 * (lo + hi) == doctest::Approx(overlap_at_min).epsilon(0.005));
-    // Attraction just above delta_c, nothing just below, and the law's reach is -delta_c.
-    CHECK(f(release * 0.995) < -pi * gamma * R);
-    CHECK(f(release * 1.005) == 0.0);
-    const double r2 = c.wall ? std::numeric_limits<double>::infinity() : c.radius;
-    CHECK(law.interaction_range(p, c.radius, r2) == doctest::Approx(-release).epsilon(1e-12));
-
-    // The same through the quasi-static curve: the retraction lets go at delta_c.
+    // delta_po = cbrt(3 pi^2 / 16) (R gamma^2 / E^2)^{1/3} (LAMMPS source constant 1.2277).
+    CHECK(-overlap_at_min ==
+          doctest::Approx(std::cbrt(3.0 * pi * pi / 16.0) * std::cbrt(R * gamma * gamma / (E * E))).epsilon(1e-9));
     tilth::contact_curve_setup s;
-    s.wall = c.wall;
+    s.wall = true;
     s.radius = c.radius;
     s.youngs_modulus = c.youngs;
     s.poisson_ratio = c.poisson;
     s.surface_energy = gamma;
-    s.max_overlap = 5.0 * zero_load_overlap;
+    s.max_overlap = 1e-5;
+    s.start_gap = 2e-6;
     s.points = 20001;
     const auto curve = tilth::contact_curve(s, law);
-    double last_attached = 0.0;
-    for (const auto& point : curve)
+    double first_attached = 1.0, last_attached = 0.0, approach_min = 0.0;
+    for (const auto& point : curve) {
+      if (point.approach && point.normal_force != 0.0 && first_attached == 1.0) first_attached = point.overlap;
+      if (point.approach) approach_min = std::min(approach_min, point.normal_force);
       if (!point.approach && point.normal_force != 0.0) last_attached = point.overlap;
-    CHECK(last_attached == doctest::Approx(release).epsilon(0.005));
+    }
+    CHECK(first_attached >= 0.0);
+    CHECK(first_attached < 2e-9);
+    CHECK(approach_min == doctest::Approx(-8.0 / 3.0 * pi * gamma * R).epsilon(0.005));  // the jump on touching
+    CHECK(last_attached == doctest::Approx(overlap_at_min).epsilon(0.005));
+    // Thornton: the friction load is |F + 2 x 3 pi gamma R|.
+    tilth::contact_kinematics k{};
+    k.overlap = 0.0;
+    k.effective_radius = R;
+    k.effective_mass = 1.0;
+    tilth::jkr::history h{true};
+    const auto n = law(k, p, h);
+    CHECK(n.friction_normal_force == doctest::Approx(std::abs(n.elastic_force + 6.0 * pi * gamma * R)));
   }
-}
 
-TEST_CASE("JKR contact radius: on the stable branch, inverts delta(a) to round-off, never NaN") {
-  const jkr_case& c = cases[0];
-  const double R = c.effective_radius(), E = c.effective_youngs();
-  const tilth::jkr law;
-  const double release = law.release_overlap(pair_of(c), R);
-  const double s_turn = std::cbrt(0.5 * std::sqrt(pi * c.gamma / E) * R);
-  for (int k = 0; k <= 1000; ++k) {
-    const double delta = release + (1e-4 * R - release) * std::pow(k / 1000.0, 3.0);
-    const double a = tilth::jkr::contact_radius(delta, R, E, c.gamma);
-    REQUIRE(std::isfinite(a));
-    CHECK(a >= s_turn * s_turn * (1.0 - 1e-12));  // large-a branch
-    const double back = a * a / R - 2.0 * std::sqrt(pi * c.gamma * a / E);
-    CHECK(std::abs(back - delta) <= 1e-10 * std::abs(release));
+  TEST_CASE("JKR with zero surface energy is Hertz") {
+    const jkr_case& c = cases[0];
+    auto p = pair_of(c);
+    p.surface_energy = 0.0;
+    tilth::contact_kinematics k{};
+    k.effective_radius = c.effective_radius();
+    k.effective_mass = 1e-5;
+    k.normal_velocity = -0.1;
+    for (double delta : {-1e-6, 0.0, 1e-7, 1e-5}) {
+      k.overlap = delta;
+      tilth::jkr::history hj;
+      tilth::hertz::history hh;
+      const auto a = tilth::jkr{}(k, p, hj);
+      const auto b = delta > 0.0 ? tilth::hertz{}(k, p, hh) : tilth::normal_result{};
+      CHECK(a.force == b.force);
+      CHECK(a.contact_radius == b.contact_radius);
+    }
   }
-}
 
-TEST_CASE("JKR, LAMMPS convention: no force before touching, release at the force minimum; Thornton cap") {
-  const jkr_case& c = cases[1];
-  const double R = c.effective_radius(), E = c.effective_youngs(), gamma = c.gamma;
-  tilth::jkr law;
-  law.form = tilth::jkr::convention::lammps;
-  law.cap = tilth::jkr::friction_cap::thornton;
-  const auto p = pair_of(c);
-  const double a_min = std::cbrt(9.0 * pi * gamma * R * R / (4.0 * E));
-  const double overlap_at_min = a_min * a_min / R - 2.0 * std::sqrt(pi * gamma * a_min / E);
-  // delta_po = cbrt(3 pi^2 / 16) (R gamma^2 / E^2)^{1/3} (LAMMPS source constant 1.2277).
-  CHECK(-overlap_at_min == doctest::Approx(std::cbrt(3.0 * pi * pi / 16.0) * std::cbrt(R * gamma * gamma / (E * E))).epsilon(1e-9));
-  tilth::contact_curve_setup s;
-  s.wall = true;
-  s.radius = c.radius;
-  s.youngs_modulus = c.youngs;
-  s.poisson_ratio = c.poisson;
-  s.surface_energy = gamma;
-  s.max_overlap = 1e-5;
-  s.start_gap = 2e-6;
-  s.points = 20001;
-  const auto curve = tilth::contact_curve(s, law);
-  double first_attached = 1.0, last_attached = 0.0, approach_min = 0.0;
-  for (const auto& point : curve) {
-    if (point.approach && point.normal_force != 0.0 && first_attached == 1.0) first_attached = point.overlap;
-    if (point.approach) approach_min = std::min(approach_min, point.normal_force);
-    if (!point.approach && point.normal_force != 0.0) last_attached = point.overlap;
+  TEST_CASE("a cohesive sphere resting on a plate settles at the JKR equilibrium overlap under its weight") {
+    using law_type = tilth::contact_model<tilth::jkr, tilth::mindlin>;
+    const double radius = 1e-3, density = 2500.0, youngs = 1e7, poisson = 0.3, gamma = 0.01;
+    for (int wall_is_rigid = 0; wall_is_rigid < 2; ++wall_is_rigid) {
+      CAPTURE(wall_is_rigid);
+      tilth::material_table materials;
+      const auto grain = materials.add(tilth::material::from_youngs_modulus("grain", density, youngs, poisson));
+      const auto plate =
+          materials.add(wall_is_rigid ? tilth::material::rigid_wall("plate")
+                                      : tilth::material::from_youngs_modulus("plate", 7800.0, 2e11, 0.3));
+      materials.set_default_interaction(0.2, 0.5, 0.0);
+      materials.set_default_cohesion(gamma);
+      tilth::simulation_settings settings;
+      settings.time_step = 2e-6;
+      settings.domain_lower = tilth::vec3::Constant(-0.01);
+      settings.domain_upper = tilth::vec3::Constant(0.01);
+      tilth::simulation<law_type, tilth::no_bonds, tilth::velocity_verlet, tilth::brute_force> sim(materials, settings);
+      sim.add_sphere({tilth::vec3(0, 0, radius + 2e-7), radius, grain});  // a small gap: JKR pulls it in
+      sim.add_wall(tilth::plane::through(tilth::vec3::Zero(), tilth::vec3::UnitZ(), plate));
+      sim.run(40000);
+      const double mass = density * 4.0 / 3.0 * pi * radius * radius * radius;
+      const double E = 1.0 / ((1.0 - poisson * poisson) / youngs + (wall_is_rigid ? 0.0 : (1.0 - 0.09) / 2e11));
+      const double R = radius, w = 2.0 * gamma, F = mass * 9.81;
+      // Load form (docs/physics.md §3.1): a^3 = (3R/(4E*)) [F + 3 pi w R + sqrt(6 pi w R F + (3 pi w R)^2)].
+      const double a =
+          std::cbrt(3.0 * R / (4.0 * E) *
+                    (F + 3.0 * pi * w * R + std::sqrt(6.0 * pi * w * R * F + std::pow(3.0 * pi * w * R, 2))));
+      const double equilibrium = a * a / R - 2.0 * std::sqrt(pi * gamma * a / E);
+      const double overlap = radius - sim.particles().position[0].z();
+      CHECK(overlap == doctest::Approx(equilibrium).epsilon(0.005));
+      CHECK(sim.kinetic_energy() < 1e-6 * F * equilibrium);
+    }
   }
-  CHECK(first_attached >= 0.0);
-  CHECK(first_attached < 2e-9);
-  CHECK(approach_min == doctest::Approx(-8.0 / 3.0 * pi * gamma * R).epsilon(0.005));  // the jump on touching
-  CHECK(last_attached == doctest::Approx(overlap_at_min).epsilon(0.005));
-  // Thornton: the friction load is |F + 2 x 3 pi gamma R|.
-  tilth::contact_kinematics k{};
-  k.overlap = 0.0;
-  k.effective_radius = R;
-  k.effective_mass = 1.0;
-  tilth::jkr::history h{true};
-  const auto n = law(k, p, h);
-  CHECK(n.friction_normal_force == doctest::Approx(std::abs(n.elastic_force + 6.0 * pi * gamma * R)));
-}
-
-TEST_CASE("JKR with zero surface energy is Hertz") {
-  const jkr_case& c = cases[0];
-  auto p = pair_of(c);
-  p.surface_energy = 0.0;
-  tilth::contact_kinematics k{};
-  k.effective_radius = c.effective_radius();
-  k.effective_mass = 1e-5;
-  k.normal_velocity = -0.1;
-  for (double delta : {-1e-6, 0.0, 1e-7, 1e-5}) {
-    k.overlap = delta;
-    tilth::jkr::history hj;
-    tilth::hertz::history hh;
-    const auto a = tilth::jkr{}(k, p, hj);
-    const auto b = delta > 0.0 ? tilth::hertz{}(k, p, hh) : tilth::normal_result{};
-    CHECK(a.force == b.force);
-    CHECK(a.contact_radius == b.contact_radius);
-  }
-}
-
-TEST_CASE("a cohesive sphere resting on a plate settles at the JKR equilibrium overlap under its weight") {
-  using law_type = tilth::contact_model<tilth::jkr, tilth::mindlin>;
-  const double radius = 1e-3, density = 2500.0, youngs = 1e7, poisson = 0.3, gamma = 0.01;
-  for (int wall_is_rigid = 0; wall_is_rigid < 2; ++wall_is_rigid) {
-    CAPTURE(wall_is_rigid);
-    tilth::material_table materials;
-    const auto grain = materials.add(tilth::material::from_youngs_modulus("grain", density, youngs, poisson));
-    const auto plate = materials.add(wall_is_rigid ? tilth::material::rigid_wall("plate")
-                                                   : tilth::material::from_youngs_modulus("plate", 7800.0, 2e11, 0.3));
-    materials.set_default_interaction(0.2, 0.5, 0.0);
-    materials.set_default_cohesion(gamma);
-    tilth::simulation_settings settings;
-    settings.time_step = 2e-6;
-    settings.domain_lower = tilth::vec3::Constant(-0.01);
-    settings.domain_upper = tilth::vec3::Constant(0.01);
-    tilth::simulation<law_type, tilth::no_bonds, tilth::velocity_verlet, tilth::brute_force> sim(materials, settings);
-    sim.add_sphere({tilth::vec3(0, 0, radius + 2e-7), radius, grain});  // a small gap: JKR pulls it in
-    sim.add_wall(tilth::plane::through(tilth::vec3::Zero(), tilth::vec3::UnitZ(), plate));
-    sim.run(40000);
-    const double mass = density * 4.0 / 3.0 * pi * radius * radius * radius;
-    const double E = 1.0 / ((1.0 - poisson * poisson) / youngs + (wall_is_rigid ? 0.0 : (1.0 - 0.09) / 2e11));
-    const double R = radius, w = 2.0 * gamma, F = mass * 9.81;
-    // Load form (docs/physics.md §3.1): a^3 = (3R/(4E*)) [F + 3 pi w R + sqrt(6 pi w R F + (3 pi w R)^2)].
-    const double a = std::cbrt(3.0 * R / (4.0 * E) * (F + 3.0 * pi * w * R + std::sqrt(6.0 * pi * w * R * F + std::pow(3.0 * pi * w * R, 2))));
-    const double equilibrium = a * a / R - 2.0 * std::sqrt(pi * gamma * a / E);
-    const double overlap = radius - sim.particles().position[0].z();
-    CHECK(overlap == doctest::Approx(equilibrium).epsilon(0.005));
-    CHECK(sim.kinetic_energy() < 1e-6 * F * equilibrium);
-  }
-}
 
 }  // TEST_SUITE
 
 TEST_SUITE("validation") {
-
-TEST_CASE("JKR time step: the capture speed bounds the snap-in speed and shortens the stable step") {
-  const double radius = 1e-3, density = 2500.0, youngs = 1e7, poisson = 0.3;
-  for (double gamma : {0.0, 0.05}) {
-    CAPTURE(gamma);
-    tilth::material_table materials;
-    const auto grain = materials.add(tilth::material::from_youngs_modulus("grain", density, youngs, poisson));
-    const auto plate = materials.add(tilth::material::rigid_wall("plate"));
-    materials.set_default_interaction(0.9, 0.0, 0.0);
-    materials.set_default_cohesion(gamma);
-    tilth::simulation_settings settings;
-    settings.time_step = 1e-7;
-    settings.gravity = tilth::vec3::Zero();
-    using law_type = tilth::contact_model<tilth::jkr, tilth::mindlin>;
-    tilth::simulation<law_type, tilth::no_bonds, tilth::velocity_verlet, tilth::brute_force> sim(materials, settings);
-    const tilth::jkr law;
-    const auto pp = sim.pair(grain, plate);
-    const double gap = -law.release_overlap(pp, radius);
-    sim.add_sphere({tilth::vec3(0, 0, radius + 0.999 * gap), radius, grain});  // inside the reach, at rest
-    sim.add_wall(tilth::plane::through(tilth::vec3::Zero(), tilth::vec3::UnitZ(), plate));
-    const double at_rest = sim.stable_time_step();
-    double fastest = 0.0;
-    sim.run(20000, [&](const auto& s) { fastest = std::max(fastest, s.particles().velocity[0].norm()); });
-    const double mass = density * 4.0 / 3.0 * pi * radius * radius * radius;
-    if (gamma == 0.0) {
-      CHECK(fastest == 0.0);
-      CHECK(std::isinf(tilth::jkr{}.capture_speed(pp, radius, mass)) == false);
-    } else {
-      const double bound = law.capture_speed(pp, radius, mass);
-      MESSAGE("snap-in speed " << fastest << " m/s, capture-speed bound " << bound << " m/s");
-      CHECK(fastest > 0.2 * bound);  // a useful bound, not a loose one
-      CHECK(fastest <= bound);
-      CHECK(std::isfinite(at_rest));  // a sphere at rest still gets a contact-time limit
+  TEST_CASE("JKR time step: the capture speed bounds the snap-in speed and shortens the stable step") {
+    const double radius = 1e-3, density = 2500.0, youngs = 1e7, poisson = 0.3;
+    for (double gamma : {0.0, 0.05}) {
+      CAPTURE(gamma);
+      tilth::material_table materials;
+      const auto grain = materials.add(tilth::material::from_youngs_modulus("grain", density, youngs, poisson));
+      const auto plate = materials.add(tilth::material::rigid_wall("plate"));
+      materials.set_default_interaction(0.9, 0.0, 0.0);
+      materials.set_default_cohesion(gamma);
+      tilth::simulation_settings settings;
+      settings.time_step = 1e-7;
+      settings.gravity = tilth::vec3::Zero();
+      using law_type = tilth::contact_model<tilth::jkr, tilth::mindlin>;
+      tilth::simulation<law_type, tilth::no_bonds, tilth::velocity_verlet, tilth::brute_force> sim(materials, settings);
+      const tilth::jkr law;
+      const auto pp = sim.pair(grain, plate);
+      const double gap = -law.release_overlap(pp, radius);
+      sim.add_sphere({tilth::vec3(0, 0, radius + 0.999 * gap), radius, grain});  // inside the reach, at rest
+      sim.add_wall(tilth::plane::through(tilth::vec3::Zero(), tilth::vec3::UnitZ(), plate));
+      const double at_rest = sim.stable_time_step();
+      double fastest = 0.0;
+      sim.run(20000, [&](const auto& s) { fastest = std::max(fastest, s.particles().velocity[0].norm()); });
+      const double mass = density * 4.0 / 3.0 * pi * radius * radius * radius;
+      if (gamma == 0.0) {
+        CHECK(fastest == 0.0);
+        CHECK(std::isinf(tilth::jkr{}.capture_speed(pp, radius, mass)) == false);
+      } else {
+        const double bound = law.capture_speed(pp, radius, mass);
+        MESSAGE("snap-in speed " << fastest << " m/s, capture-speed bound " << bound << " m/s");
+        CHECK(fastest > 0.2 * bound);  // a useful bound, not a loose one
+        CHECK(fastest <= bound);
+        CHECK(std::isfinite(at_rest));  // a sphere at rest still gets a contact-time limit
+      }
     }
   }
-}
 
 }  // TEST_SUITE

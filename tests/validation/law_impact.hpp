@@ -60,8 +60,7 @@ pair_sim<Law> make_pair_sim(const Law& law, const tilth::material_table& materia
 template <class Law>
 double step_for(const Law& law, const tilth::material_table& materials, double speed, double steps_per_contact) {
   const auto pair = tilth::make_law_pair(law, materials.resolve(0, 0));
-  const double duration =
-      tilth::contact_duration_of(law, pair, 0.5 * grain_radius, 0.5 * grain_mass(), speed);
+  const double duration = tilth::contact_duration_of(law, pair, 0.5 * grain_radius, 0.5 * grain_mass(), speed);
   if (!std::isfinite(duration)) throw std::logic_error("step_for: the law gives no contact duration");
   return duration / steps_per_contact;
 }
@@ -73,8 +72,8 @@ double kinetic_energy(const Sim& sim) {
 
 /// a hits b; runs until the pair is out of the law's reach again.
 template <class Law>
-impact_outcome collide(const Law& law, const tilth::material_table& materials, const body_state& a,
-                       const body_state& b, double time_step) {
+impact_outcome collide(const Law& law, const tilth::material_table& materials, const body_state& a, const body_state& b,
+                       double time_step) {
   auto sim = make_pair_sim(law, materials, time_step);
   sim.add_sphere({a.position, grain_radius, 0, a.velocity, a.spin});
   sim.add_sphere({b.position, grain_radius, 0, b.velocity, b.spin});

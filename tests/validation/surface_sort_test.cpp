@@ -33,7 +33,7 @@ tilth::particle_store roll_down(unsigned sort_interval) {
     const int slot = (k * 7) % 12;  // out of order along the slope
     const double radius = 1e-3 * (1.0 + 0.05 * (k % 3));
     const tilth::vec3 at = (0.004 * (slot - 6)) * down + (0.0025 * (k - 6)) * tilth::vec3::UnitY() +
-                           (radius * 0.999) * normal;  // just touching
+                           (radius * 0.999) * normal;              // just touching
     const tilth::vec3 launch = (0.25 * ((k * 5) % 7 - 3)) * down;  // -0.75 to 0.75 m/s along the slope
     sim.add_sphere({at, radius, grain, launch});
   }
@@ -44,24 +44,23 @@ tilth::particle_store roll_down(unsigned sort_interval) {
 }  // namespace
 
 TEST_SUITE("validation") {
-
-TEST_CASE("spatial sorting with a mesh: surface contact histories follow their spheres") {
-  const tilth::particle_store sorted = roll_down(1), plain = roll_down(0);
-  std::vector<std::size_t> index_of_id(plain.size());
-  for (std::size_t i = 0; i < plain.size(); ++i) index_of_id[plain.id[i]] = i;
-  bool reordered = false;
-  double largest = 0.0, travelled = 0.0;
-  for (std::size_t i = 0; i < sorted.size(); ++i) {
-    const std::size_t j = index_of_id[sorted.id[i]];
-    reordered = reordered || j != i;
-    largest = std::max(largest, (sorted.position[i] - plain.position[j]).norm());
-    travelled = std::max(travelled, plain.velocity[j].norm());
+  TEST_CASE("spatial sorting with a mesh: surface contact histories follow their spheres") {
+    const tilth::particle_store sorted = roll_down(1), plain = roll_down(0);
+    std::vector<std::size_t> index_of_id(plain.size());
+    for (std::size_t i = 0; i < plain.size(); ++i) index_of_id[plain.id[i]] = i;
+    bool reordered = false;
+    double largest = 0.0, travelled = 0.0;
+    for (std::size_t i = 0; i < sorted.size(); ++i) {
+      const std::size_t j = index_of_id[sorted.id[i]];
+      reordered = reordered || j != i;
+      largest = std::max(largest, (sorted.position[i] - plain.position[j]).norm());
+      travelled = std::max(travelled, plain.velocity[j].norm());
+    }
+    MESSAGE("largest position difference, sorted vs not: " << largest << " m; fastest sphere " << travelled << " m/s");
+    CHECK(reordered);
+    CHECK(travelled > 0.1);  // they did move
+    // Apart from one another, each sphere's force sum has one term: exact agreement.
+    CHECK(largest < 1e-15);
   }
-  MESSAGE("largest position difference, sorted vs not: " << largest << " m; fastest sphere " << travelled << " m/s");
-  CHECK(reordered);
-  CHECK(travelled > 0.1);  // they did move
-  // Apart from one another, each sphere's force sum has one term: exact agreement.
-  CHECK(largest < 1e-15);
-}
 
 }  // TEST_SUITE

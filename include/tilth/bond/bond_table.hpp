@@ -29,8 +29,8 @@ struct bond_parameters {
   double critical_normal_stress = 0.0;     ///< sigma_c, Pa
   double critical_shear_stress = 0.0;      ///< tau_c, Pa
   bond_radius_rule radius_rule = bond_radius_rule::contact_radius_mean;
-  double radius_value = 0.0;               ///< m (absolute) or scale (scale_of_smaller); unused otherwise
-  double damping_ratio = 0.0;              ///< optional bond dashpots (off: EDEM has none)
+  double radius_value = 0.0;   ///< m (absolute) or scale (scale_of_smaller); unused otherwise
+  double damping_ratio = 0.0;  ///< optional bond dashpots (off: EDEM has none)
 
   void validate() const {
     const std::string p = "bond " + (family.empty() ? std::string("family") : family);
@@ -51,7 +51,8 @@ class bond_table {
   /// The family of materials (a, b) = (b, a); returns its index.
   int set(material_id a, material_id b, bond_parameters p) {
     if (a >= materials_ || b >= materials_)
-      throw parameter_error("bond material", static_cast<double>(std::max(a, b)), "[0, " + std::to_string(materials_) + ")");
+      throw parameter_error("bond material", static_cast<double>(std::max(a, b)),
+                            "[0, " + std::to_string(materials_) + ")");
     if (p.family.empty()) p.family = "family_" + std::to_string(a) + "_" + std::to_string(b);
     p.validate();
     int& slot = index_[a * materials_ + b];
@@ -70,7 +71,9 @@ class bond_table {
     if (a >= materials_ || b >= materials_) return -1;
     return index_[a * materials_ + b];
   }
-  [[nodiscard]] const bond_parameters& parameters(int family) const { return families_.at(static_cast<std::size_t>(family)); }
+  [[nodiscard]] const bond_parameters& parameters(int family) const {
+    return families_.at(static_cast<std::size_t>(family));
+  }
   [[nodiscard]] std::size_t family_count() const noexcept { return families_.size(); }
   [[nodiscard]] std::size_t materials() const noexcept { return materials_; }
 
@@ -78,9 +81,12 @@ class bond_table {
   [[nodiscard]] double bond_radius(int family, double r_i, double r_j, double contact_radius_multiplier) const {
     const bond_parameters& p = parameters(family);
     switch (p.radius_rule) {
-      case bond_radius_rule::absolute: return p.radius_value;
-      case bond_radius_rule::scale_of_smaller: return p.radius_value * std::min(r_i, r_j);
-      case bond_radius_rule::contact_radius_mean: break;
+      case bond_radius_rule::absolute:
+        return p.radius_value;
+      case bond_radius_rule::scale_of_smaller:
+        return p.radius_value * std::min(r_i, r_j);
+      case bond_radius_rule::contact_radius_mean:
+        break;
     }
     return contact_radius_multiplier * 0.5 * (r_i + r_j);
   }

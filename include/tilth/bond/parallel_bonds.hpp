@@ -55,11 +55,11 @@ struct bond {
   std::uint32_t i = 0, j = 0;  ///< sphere indices (renumbered with the engine's sorting)
   std::int32_t family = 0;
   double radius = 0.0, area = 0.0, polar_moment = 0.0;  ///< R_B, A, J
-  double normal_force = 0.0;                           ///< F_n on i along n (n from j to i); < 0 pulls
-  vec3 shear_force = vec3::Zero();                     ///< on i
-  double twist_moment = 0.0;                           ///< M_n on i along n
-  vec3 bending_moment = vec3::Zero();                  ///< on i
-  vec3 normal = vec3::UnitZ();                         ///< at the last update
+  double normal_force = 0.0;                            ///< F_n on i along n (n from j to i); < 0 pulls
+  vec3 shear_force = vec3::Zero();                      ///< on i
+  double twist_moment = 0.0;                            ///< M_n on i along n
+  vec3 bending_moment = vec3::Zero();                   ///< on i
+  vec3 normal = vec3::UnitZ();                          ///< at the last update
 };
 
 enum class bond_failure { tension, shear };
@@ -69,7 +69,7 @@ struct bond_break_event {
   vec3 position = vec3::Zero();  ///< the bond centre
   bond_failure mode = bond_failure::tension;
   std::int32_t family = 0;
-  std::uint32_t id_i = 0, id_j = 0;  ///< stable sphere ids
+  std::uint32_t id_i = 0, id_j = 0;                ///< stable sphere ids
   double normal_stress = 0.0, shear_stress = 0.0;  ///< sigma_max, tau_max at failure (Pa)
 };
 
@@ -109,7 +109,8 @@ class parallel_bonds {
   void form_now(Simulation& sim) {
     if (formed_) return;
     const particle_store& p = sim.particles();
-    if (table_.materials() == 0) throw parameter_error("bond table", "empty", "a table with the simulation's materials");
+    if (table_.materials() == 0)
+      throw parameter_error("bond table", "empty", "a table with the simulation's materials");
     find_bonds(p);
     formed_ = true;
     last_step_ = sim.step_count();
@@ -159,7 +160,8 @@ class parallel_bonds {
     const double lever = 0.5 * (p.radius[b.i] + p.radius[b.j]);
     const double two_pi = 2.0 * std::numbers::pi;
     const double axial = two_pi * std::sqrt(m / (f.normal_stiffness_per_area * b.area));
-    const double shear = two_pi * std::sqrt(m / (f.shear_stiffness_per_area * b.area * (1.0 + m * lever * lever / inertia)));
+    const double shear =
+        two_pi * std::sqrt(m / (f.shear_stiffness_per_area * b.area * (1.0 + m * lever * lever / inertia)));
     const double twist = two_pi * std::sqrt(inertia / (f.shear_stiffness_per_area * b.polar_moment));
     const double bending = two_pi * std::sqrt(inertia / (f.normal_stiffness_per_area * 0.5 * b.polar_moment));
     return std::min({axial, shear, twist, bending});
@@ -193,7 +195,8 @@ class parallel_bonds {
             for (std::uint32_t j : it->second) {
               if (j <= i) continue;
               const auto kj = key_of(p.position[j]);
-              if (std::abs(kj[0] - ki[0]) > 1 || std::abs(kj[1] - ki[1]) > 1 || std::abs(kj[2] - ki[2]) > 1) continue;  // hash clash
+              if (std::abs(kj[0] - ki[0]) > 1 || std::abs(kj[1] - ki[1]) > 1 || std::abs(kj[2] - ki[2]) > 1)
+                continue;  // hash clash
               const int family = table_.family(p.material[i], p.material[j]);
               if (family < 0) continue;
               const vec3 d = p.position[i] - p.position[j];
@@ -212,7 +215,8 @@ class parallel_bonds {
           }
     }
     // Deterministic order whatever the hash map did: by (i, j).
-    std::sort(bonds_.begin(), bonds_.end(), [](const bond& a, const bond& b) { return a.i != b.i ? a.i < b.i : a.j < b.j; });
+    std::sort(bonds_.begin(), bonds_.end(),
+              [](const bond& a, const bond& b) { return a.i != b.i ? a.i < b.i : a.j < b.j; });
     formed_family_.clear();
     for (const bond& b : bonds_) formed_family_.push_back(b.family);
   }
@@ -224,12 +228,13 @@ class parallel_bonds {
     if (dt > shortest_period_ / settings_.min_steps_per_period)
       throw parameter_error("time_step", dt,
                             "(0, " + detail::format_number(shortest_period_ / settings_.min_steps_per_period) +
-                                "] s: the stiffest bond's natural period " + detail::format_number(shortest_period_) + " s / " +
-                                detail::format_number(settings_.min_steps_per_period));
+                                "] s: the stiffest bond's natural period " + detail::format_number(shortest_period_) +
+                                " s / " + detail::format_number(settings_.min_steps_per_period));
     if (dt > shortest_period_ / settings_.warn_steps_per_period)
-      warnings_.push_back("time step " + detail::format_number(dt) + " s resolves the stiffest bond's natural period (" +
-                          detail::format_number(shortest_period_) + " s) by only " + detail::format_number(shortest_period_ / dt) +
-                          " steps (fewer than " + detail::format_number(settings_.warn_steps_per_period) + ")");
+      warnings_.push_back("time step " + detail::format_number(dt) +
+                          " s resolves the stiffest bond's natural period (" + detail::format_number(shortest_period_) +
+                          " s) by only " + detail::format_number(shortest_period_ / dt) + " steps (fewer than " +
+                          detail::format_number(settings_.warn_steps_per_period) + ")");
   }
 
   /// Rotates v by the rotation that takes unit a to unit b (Rodrigues; identity if a = b).
@@ -283,7 +288,8 @@ class parallel_bonds {
     }
     // Failure.
     const double inertia_area = 0.5 * b.polar_moment;
-    const double axial = settings_.normal_stress == bond_settings::stress::magnitude ? std::abs(b.normal_force) : -b.normal_force;
+    const double axial =
+        settings_.normal_stress == bond_settings::stress::magnitude ? std::abs(b.normal_force) : -b.normal_force;
     const double sigma = axial / b.area + b.bending_moment.norm() * b.radius / inertia_area;
     const double tau = b.shear_force.norm() / b.area + std::abs(b.twist_moment) * b.radius / b.polar_moment;
     const bool tension_fails = sigma >= f.critical_normal_stress, shear_fails = tau >= f.critical_shear_stress;
@@ -293,7 +299,8 @@ class parallel_bonds {
       e.position = p.position[j] + lever_j * n;
       // Both at once: the criterion exceeded by the larger fraction names the mode.
       e.mode = tension_fails && (!shear_fails || sigma / f.critical_normal_stress >= tau / f.critical_shear_stress)
-                   ? bond_failure::tension : bond_failure::shear;
+                   ? bond_failure::tension
+                   : bond_failure::shear;
       e.family = b.family;
       e.id_i = p.id[i];
       e.id_j = p.id[j];

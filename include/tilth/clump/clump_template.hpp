@@ -44,7 +44,8 @@ inline clump_template clump_template_from_csv(const std::string& path, double le
   for (std::size_t row = 0; row < t.rows(); ++row) {
     const double r = t.number(row, cr);
     if (!(r > 0.0)) t.fail(row, cr, "radius must be > 0");
-    out.members.push_back({length_scale * vec3(t.number(row, cx), t.number(row, cy), t.number(row, cz)), length_scale * r});
+    out.members.push_back(
+        {length_scale * vec3(t.number(row, cx), t.number(row, cy), t.number(row, cz)), length_scale * r});
   }
   if (out.members.empty()) throw io::csv_error(path + ": no member rows");
   return out;

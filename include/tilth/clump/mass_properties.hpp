@@ -16,15 +16,16 @@ namespace tilth {
 
 struct clump_mass_properties {
   double volume = 0.0, mass = 0.0;
-  vec3 centre_of_mass = vec3::Zero();        ///< in the template frame
-  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();  ///< about the centre of mass, template axes
-  vec3 principal_moments = vec3::Zero();     ///< I1 <= I2 <= I3
+  vec3 centre_of_mass = vec3::Zero();                            ///< in the template frame
+  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();             ///< about the centre of mass, template axes
+  vec3 principal_moments = vec3::Zero();                         ///< I1 <= I2 <= I3
   Eigen::Matrix3d principal_axes = Eigen::Matrix3d::Identity();  ///< columns: the axes in the template frame
-  double volume_error_estimate = 0.0;        ///< |V(h) - V(2h)| / V(h)
+  double volume_error_estimate = 0.0;                            ///< |V(h) - V(2h)| / V(h)
 };
 
 namespace detail {
-inline void voxel_integrate(const clump_template& t, double density, int cells, double& volume, vec3& com, Eigen::Matrix3d& second) {
+inline void voxel_integrate(const clump_template& t, double density, int cells, double& volume, vec3& com,
+                            Eigen::Matrix3d& second) {
   vec3 lo = vec3::Constant(1e300), hi = vec3::Constant(-1e300);
   for (const auto& m : t.members) {
     lo = lo.cwiseMin(m.offset - vec3::Constant(m.radius));
@@ -43,7 +44,10 @@ inline void voxel_integrate(const clump_template& t, double density, int cells, 
         const vec3 x = lo + h * vec3(i + 0.5, j + 0.5, k + 0.5);
         bool inside = false;
         for (const auto& m : t.members)
-          if ((x - m.offset).squaredNorm() <= m.radius * m.radius) { inside = true; break; }
+          if ((x - m.offset).squaredNorm() <= m.radius * m.radius) {
+            inside = true;
+            break;
+          }
         if (!inside) continue;
         v += cell_volume;
         first += cell_volume * x;

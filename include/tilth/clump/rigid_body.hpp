@@ -19,9 +19,9 @@ struct rigid_body {
   vec3 position = vec3::Zero();           ///< centre of mass, space
   vec3 velocity = vec3::Zero();
   Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();  ///< body -> space
-  vec3 angular_momentum = vec3::Zero();   ///< space
-  std::vector<std::uint32_t> members;     ///< sphere indices (renumbered with sorting)
-  std::vector<vec3> offsets;              ///< member centres in the body frame, from the centre of mass
+  vec3 angular_momentum = vec3::Zero();                             ///< space
+  std::vector<std::uint32_t> members;                               ///< sphere indices (renumbered with sorting)
+  std::vector<vec3> offsets;  ///< member centres in the body frame, from the centre of mass
 
   /// w = R I^-1 R^T L for orientation q (zero moments give zero rate about that axis).
   [[nodiscard]] vec3 angular_velocity(const Eigen::Quaterniond& q) const {
@@ -42,8 +42,10 @@ struct rigid_body {
     const double speed = w.norm();
     if (!(speed > 0.0)) return;
     const vec3 axis = w / speed;
-    if (impulse >= angular_momentum.dot(axis)) angular_momentum = vec3::Zero();
-    else angular_momentum -= impulse * axis;
+    if (impulse >= angular_momentum.dot(axis))
+      angular_momentum = vec3::Zero();
+    else
+      angular_momentum -= impulse * axis;
   }
 
   [[nodiscard]] double kinetic_energy() const {
@@ -54,7 +56,8 @@ struct rigid_body {
   static Eigen::Quaterniond rotate(const Eigen::Quaterniond& q, const vec3& w, double h) {
     const Eigen::Quaterniond wq(0.0, w.x(), w.y(), w.z());
     Eigen::Quaterniond dq = wq * q;
-    Eigen::Quaterniond out(q.w() + 0.5 * h * dq.w(), q.x() + 0.5 * h * dq.x(), q.y() + 0.5 * h * dq.y(), q.z() + 0.5 * h * dq.z());
+    Eigen::Quaterniond out(q.w() + 0.5 * h * dq.w(), q.x() + 0.5 * h * dq.x(), q.y() + 0.5 * h * dq.y(),
+                           q.z() + 0.5 * h * dq.z());
     out.normalize();
     return out;
   }
@@ -64,7 +67,8 @@ struct rigid_body {
     const Eigen::Quaterniond full = rotate(orientation, w, dt);
     Eigen::Quaterniond half = rotate(orientation, w, 0.5 * dt);
     half = rotate(half, angular_velocity(half), 0.5 * dt);
-    Eigen::Quaterniond next(2.0 * half.w() - full.w(), 2.0 * half.x() - full.x(), 2.0 * half.y() - full.y(), 2.0 * half.z() - full.z());
+    Eigen::Quaterniond next(2.0 * half.w() - full.w(), 2.0 * half.x() - full.x(), 2.0 * half.y() - full.y(),
+                            2.0 * half.z() - full.z());
     next.normalize();
     orientation = next;
   }

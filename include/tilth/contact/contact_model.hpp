@@ -53,23 +53,29 @@ template <class Role, class... Parts>
 inline constexpr int role_count = (0 + ... + (std::is_same_v<typename Parts::role, Role> ? 1 : 0));
 
 template <class T>
-concept has_role = requires { typename T::role; typename T::history; };
+concept has_role = requires {
+  typename T::role;
+  typename T::history;
+};
 
 /// A part with a lane form: evaluate() on lane_kinematics and a lane_history it converts to
 /// and from its history (hertz, mindlin, constant_torque and the null parts have one).
 template <class T>
-concept has_lane_form = requires(const typename T::history& h, typename T::history& out, const typename T::lane_history& l) {
-  { T::to_lanes(h) } -> std::same_as<typename T::lane_history>;
-  T::from_lanes(l, out);
-  std::tuple_size<typename T::lane_history>::value;
-  typename T::lane_settings;
-};
+concept has_lane_form =
+    requires(const typename T::history& h, typename T::history& out, const typename T::lane_history& l) {
+      { T::to_lanes(h) } -> std::same_as<typename T::lane_history>;
+      T::from_lanes(l, out);
+      std::tuple_size<typename T::lane_history>::value;
+      typename T::lane_settings;
+    };
 
 /// A part's number of lane history vectors, and its lane settings (empty without a lane form).
 template <class T>
 constexpr std::size_t lane_vector_count() {
-  if constexpr (has_lane_form<T>) return std::tuple_size_v<typename T::lane_history>;
-  else return 0;
+  if constexpr (has_lane_form<T>)
+    return std::tuple_size_v<typename T::lane_history>;
+  else
+    return 0;
 }
 struct no_lane_settings {};
 template <class T>
@@ -83,13 +89,13 @@ struct lane_settings_of<T> {
 
 /// A part of a role other than normal, tangential and rolling: an adjusting part.
 template <class T>
-inline constexpr bool is_adjusting_part = !std::is_same_v<typename T::role, roles::normal> &&
-                                          !std::is_same_v<typename T::role, roles::tangential> &&
-                                          !std::is_same_v<typename T::role, roles::rolling>;
+inline constexpr bool is_adjusting_part =
+    !std::is_same_v<typename T::role, roles::normal> && !std::is_same_v<typename T::role, roles::tangential> &&
+    !std::is_same_v<typename T::role, roles::rolling>;
 /// The adjusting parts of a pack, in order, as a tuple type.
 template <class... Parts>
-using adjusting_parts_of =
-    decltype(std::tuple_cat(std::declval<std::conditional_t<is_adjusting_part<Parts>, std::tuple<Parts>, std::tuple<>>>()...));
+using adjusting_parts_of = decltype(std::tuple_cat(
+    std::declval<std::conditional_t<is_adjusting_part<Parts>, std::tuple<Parts>, std::tuple<>>>()...));
 
 /// A part with per-pair constants of its own (see the header).
 template <class T>
@@ -151,8 +157,9 @@ class contact_model {
   using adjusting_tuple = detail::adjusting_parts_of<Parts...>;
   using adjusting_info = detail::adjusting_traits<adjusting_tuple>;
   static constexpr std::size_t adjusting_count = std::tuple_size_v<adjusting_tuple>;
-  static_assert(adjusting_info::unique, "contact_model: each adjusting part (a role other than normal, tangential, "
-                                   "rolling) may appear once");
+  static_assert(adjusting_info::unique,
+                "contact_model: each adjusting part (a role other than normal, tangential, "
+                "rolling) may appear once");
 
  public:
   using normal_type = Normal;
@@ -179,17 +186,20 @@ class contact_model {
   /// Whether the rolling part, as configured, leaves its moments to the integrator
   /// (rolling_torques::moment_i/j; the engine then keeps particle_store::rolling_moment).
   [[nodiscard]] bool leaves_rolling_moments() const noexcept {
-    if constexpr (requires { rolling_.leaves_moments(); }) return rolling_.leaves_moments();
-    else return false;
+    if constexpr (requires { rolling_.leaves_moments(); })
+      return rolling_.leaves_moments();
+    else
+      return false;
   }
   /// True when a part reads contact_kinematics::spin_axis_i/j (the engine then keeps them).
-  static constexpr bool needs_spin_axis =
-      requires { normal_type::needs_spin_axis; } || requires { tangential_type::needs_spin_axis; } ||
-      requires { rolling_type::needs_spin_axis; } || adjusting_info::any_needs_spin_axis;
+  static constexpr bool needs_spin_axis = requires { normal_type::needs_spin_axis; } || requires {
+    tangential_type::needs_spin_axis;
+  } || requires { rolling_type::needs_spin_axis; } || adjusting_info::any_needs_spin_axis;
   /// Whether the parts as configured read them (a part may say so with reads_spin_axis()).
   [[nodiscard]] bool reads_spin_axis() const noexcept {
     bool adjusting_reads = false;
-    for_each_adjusting([&](const auto& part, auto) { adjusting_reads = adjusting_reads || part_reads_spin_axis(part); });
+    for_each_adjusting(
+        [&](const auto& part, auto) { adjusting_reads = adjusting_reads || part_reads_spin_axis(part); });
     return part_reads_spin_axis(normal_) || part_reads_spin_axis(tangential_) || part_reads_spin_axis(rolling_) ||
            adjusting_reads;
   }
@@ -207,9 +217,7 @@ class contact_model {
   };
 
   contact_model() = default;
-  explicit contact_model(Normal normal, Parts... parts) : normal_(normal) {
-    ((assign(parts)), ...);
-  }
+  explicit contact_model(Normal normal, Parts... parts) : normal_(normal) { ((assign(parts)), ...); }
 
   /// The law's constants for one material pair (the engine keeps a table of them).
   [[nodiscard]] pair_type make_pair(const pair_parameters& materials) const {
@@ -268,7 +276,8 @@ class contact_model {
     const rolling_torques rolling = rolling_(k, rolling_pair(p), n, h.rolling);
     const lane_response r = combine(to_lane(k.normal), k.lever_i, k.lever_j, n, to_lane(tangential_force),
                                     {to_lane(rolling.on_i), to_lane(rolling.on_j), rolling.moment_i, rolling.moment_j});
-    return {to_vec3(r.force_on_i), to_vec3(r.torque_on_i), to_vec3(r.torque_on_j), r.normal_force, r.rolling_moment_i, r.rolling_moment_j};
+    return {to_vec3(r.force_on_i), to_vec3(r.torque_on_i), to_vec3(r.torque_on_j),
+            r.normal_force,        r.rolling_moment_i,     r.rolling_moment_j};
   }
 
   /// The law in lane form, for models whose parts all have one (has_lanes): straight code
@@ -299,7 +308,8 @@ class contact_model {
     tangential_type::from_lanes(take<tangential_lane_vectors>(l, normal_lane_vectors), h.tangential);
     rolling_type::from_lanes(take<rolling_lane_vectors>(l, normal_lane_vectors + tangential_lane_vectors), h.rolling);
     for_each_adjusting_type([&]<class Part, std::size_t At>() {
-      Part::from_lanes(take<detail::lane_vector_count<Part>()>(l, adjusting_lane_offset<At>()), std::get<At>(h.adjusting));
+      Part::from_lanes(take<detail::lane_vector_count<Part>()>(l, adjusting_lane_offset<At>()),
+                       std::get<At>(h.adjusting));
     });
   }
   /// The parts' settings as numbers (each part's lane_settings), for evaluate().
@@ -312,7 +322,8 @@ class contact_model {
   [[nodiscard]] lane_settings_type settings_for_lanes() const
     requires has_lanes
   {
-    lane_settings_type s{normal_.settings_for_lanes(), tangential_.settings_for_lanes(), rolling_.settings_for_lanes(), {}};
+    lane_settings_type s{
+        normal_.settings_for_lanes(), tangential_.settings_for_lanes(), rolling_.settings_for_lanes(), {}};
     for_each_adjusting([&](const auto& part, auto index) {
       std::get<decltype(index)::value>(s.adjusting) = part.settings_for_lanes();
     });
@@ -374,26 +385,37 @@ class contact_model {
   /// Each part's view of the pair: its own constants, or the material pair.
   template <class Part, class Slot>
   TILTH_INLINE static const auto& part_pair(const pair_type& p, const Slot& slot) {
-    if constexpr (!own_pairs) return p;
-    else if constexpr (detail::has_own_pair<Part>) return slot;
-    else return p.materials;
+    if constexpr (!own_pairs)
+      return p;
+    else if constexpr (detail::has_own_pair<Part>)
+      return slot;
+    else
+      return p.materials;
   }
   TILTH_INLINE static const auto& normal_pair(const pair_type& p) {
-    if constexpr (!own_pairs) return p;
-    else return part_pair<normal_type>(p, p.normal);
+    if constexpr (!own_pairs)
+      return p;
+    else
+      return part_pair<normal_type>(p, p.normal);
   }
   TILTH_INLINE static const auto& tangential_pair(const pair_type& p) {
-    if constexpr (!own_pairs) return p;
-    else return part_pair<tangential_type>(p, p.tangential);
+    if constexpr (!own_pairs)
+      return p;
+    else
+      return part_pair<tangential_type>(p, p.tangential);
   }
   TILTH_INLINE static const auto& rolling_pair(const pair_type& p) {
-    if constexpr (!own_pairs) return p;
-    else return part_pair<rolling_type>(p, p.rolling);
+    if constexpr (!own_pairs)
+      return p;
+    else
+      return part_pair<rolling_type>(p, p.rolling);
   }
   template <std::size_t At>
   TILTH_INLINE static const auto& adjusting_pair(const pair_type& p) {
-    if constexpr (!own_pairs) return p;
-    else return part_pair<std::tuple_element_t<At, adjusting_tuple>>(p, std::get<At>(p.adjusting));
+    if constexpr (!own_pairs)
+      return p;
+    else
+      return part_pair<std::tuple_element_t<At, adjusting_tuple>>(p, std::get<At>(p.adjusting));
   }
 
   /// f(part, std::integral_constant<size_t, index>) for each adjusting part, in order.
@@ -423,20 +445,29 @@ class contact_model {
                                             const normal_result& n, const lane_vec3& tangential_force,
                                             const lane_torques& rolling) {
     const lane_vec3 arm = cross(normal, tangential_force);
-    return {n.force * normal + tangential_force, -lever_i * arm + rolling.on_i, -lever_j * arm + rolling.on_j, n.force,
-            rolling.moment_i, rolling.moment_j};
+    return {n.force * normal + tangential_force,
+            -lever_i * arm + rolling.on_i,
+            -lever_j * arm + rolling.on_j,
+            n.force,
+            rolling.moment_i,
+            rolling.moment_j};
   }
 
   template <class P>
   static bool part_reads_spin_axis(const P& part) noexcept {
-    if constexpr (requires { part.reads_spin_axis(); }) return part.reads_spin_axis();
-    else return requires { P::needs_spin_axis; };
+    if constexpr (requires { part.reads_spin_axis(); })
+      return part.reads_spin_axis();
+    else
+      return requires { P::needs_spin_axis; };
   }
   template <class P>
   void assign(const P& part) {
-    if constexpr (std::is_same_v<typename P::role, roles::tangential>) tangential_ = part;
-    else if constexpr (std::is_same_v<typename P::role, roles::rolling>) rolling_ = part;
-    else std::get<P>(adjusting_) = part;
+    if constexpr (std::is_same_v<typename P::role, roles::tangential>)
+      tangential_ = part;
+    else if constexpr (std::is_same_v<typename P::role, roles::rolling>)
+      rolling_ = part;
+    else
+      std::get<P>(adjusting_) = part;
   }
 
   [[no_unique_address]] normal_type normal_{};

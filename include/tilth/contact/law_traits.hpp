@@ -53,8 +53,9 @@ double contact_duration_of(const L& law, const Pair& pair, double effective_radi
   if constexpr (requires { law.contact_duration(pair, effective_radius, effective_mass, impact_speed); }) {
     return law.contact_duration(pair, effective_radius, effective_mass, impact_speed);
   } else {
-    static_assert(std::is_same_v<Pair, pair_parameters>,
-                  "ContactLaw: a law with its own pair_type needs contact_duration(pair, R*, m*, impact_speed) -> double");
+    static_assert(
+        std::is_same_v<Pair, pair_parameters>,
+        "ContactLaw: a law with its own pair_type needs contact_duration(pair, R*, m*, impact_speed) -> double");
     if (!(impact_speed > 0.0)) return std::numeric_limits<double>::infinity();
     return hertz_contact_time(effective_mass, effective_radius, pair.effective_youngs_modulus, impact_speed);
   }

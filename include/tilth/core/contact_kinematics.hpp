@@ -11,20 +11,20 @@
 namespace tilth {
 
 struct contact_kinematics {
-  vec3 normal;                ///< unit normal from j to i (from the wall to the sphere)
-  double overlap;             ///< delta = R_i + R_j - |x_i - x_j|, > 0 when the spheres touch
-  double effective_radius;    ///< R* (wall: R_i)
-  double effective_mass;      ///< m* (wall: m_i)
-  double normal_velocity;     ///< (v_i - v_j) . n, negative while approaching
-  vec3 tangential_velocity;   ///< tangential relative velocity of the contact points
-  double lever_i;             ///< c_i = R_i - delta/2: centre of i to the contact point
-  double lever_j;             ///< c_j = R_j - delta/2 (0 for a wall)
+  vec3 normal;               ///< unit normal from j to i (from the wall to the sphere)
+  double overlap;            ///< delta = R_i + R_j - |x_i - x_j|, > 0 when the spheres touch
+  double effective_radius;   ///< R* (wall: R_i)
+  double effective_mass;     ///< m* (wall: m_i)
+  double normal_velocity;    ///< (v_i - v_j) . n, negative while approaching
+  vec3 tangential_velocity;  ///< tangential relative velocity of the contact points
+  double lever_i;            ///< c_i = R_i - delta/2: centre of i to the contact point
+  double lever_j;            ///< c_j = R_j - delta/2 (0 for a wall)
   vec3 angular_velocity_i;
-  vec3 angular_velocity_j;    ///< zero for a wall
-  vec3 spin_axis_i;           ///< w_i/|w_i| or zero; filled only for laws with needs_spin_axis
+  vec3 angular_velocity_j;  ///< zero for a wall
+  vec3 spin_axis_i;         ///< w_i/|w_i| or zero; filled only for laws with needs_spin_axis
   vec3 spin_axis_j;
   double moment_of_inertia_i;
-  double moment_of_inertia_j; ///< 0 for a wall (no torque is applied to it)
+  double moment_of_inertia_j;  ///< 0 for a wall (no torque is applied to it)
   double time_step;
 };
 
@@ -55,10 +55,21 @@ struct lane_kinematics {
 };
 
 TILTH_INLINE lane_kinematics to_lanes(const contact_kinematics& k) {
-  return {to_lane(k.normal), k.overlap, k.effective_radius, k.effective_mass, k.normal_velocity,
-          to_lane(k.tangential_velocity), k.lever_i, k.lever_j, to_lane(k.angular_velocity_i),
-          to_lane(k.angular_velocity_j), to_lane(k.spin_axis_i), to_lane(k.spin_axis_j),
-          k.moment_of_inertia_i, k.moment_of_inertia_j, k.time_step};
+  return {to_lane(k.normal),
+          k.overlap,
+          k.effective_radius,
+          k.effective_mass,
+          k.normal_velocity,
+          to_lane(k.tangential_velocity),
+          k.lever_i,
+          k.lever_j,
+          to_lane(k.angular_velocity_i),
+          to_lane(k.angular_velocity_j),
+          to_lane(k.spin_axis_i),
+          to_lane(k.spin_axis_j),
+          k.moment_of_inertia_i,
+          k.moment_of_inertia_j,
+          k.time_step};
 }
 
 /// The part of the sphere-sphere kinematics a normal law reads: what the engine's staged pair
@@ -200,7 +211,7 @@ TILTH_INLINE contact_kinematics make_pair_kinematics(const contact_arrays& p, st
 
 /// What the engine's wall loops read of one sphere against a wall.
 struct wall_inputs {
-  lane_vec3 normal;             ///< unit normal from the wall to the sphere
+  lane_vec3 normal;  ///< unit normal from the wall to the sphere
   double overlap;
   double radius, mass;
   lane_vec3 relative_velocity;  ///< v_i - v_wall at the contact point
@@ -219,7 +230,8 @@ TILTH_INLINE lane_kinematics wall_kinematics_of(const wall_inputs& in, double dt
   k.lever_i = in.radius - 0.5 * in.overlap;
   k.lever_j = 0.0;
   k.normal_velocity = dot(in.relative_velocity, in.normal);
-  k.tangential_velocity = in.relative_velocity - k.normal_velocity * in.normal + cross(in.normal, k.lever_i * in.angular_velocity);
+  k.tangential_velocity =
+      in.relative_velocity - k.normal_velocity * in.normal + cross(in.normal, k.lever_i * in.angular_velocity);
   k.angular_velocity_i = in.angular_velocity;
   k.angular_velocity_j = lane_vec3{};
   k.spin_axis_i = in.spin_axis;
@@ -234,10 +246,10 @@ TILTH_INLINE lane_kinematics wall_kinematics_of(const wall_inputs& in, double dt
 /// `wall_velocity` is the wall's velocity at the contact point.
 TILTH_INLINE contact_kinematics make_wall_kinematics(const contact_arrays& p, std::size_t i, const vec3& normal,
                                                      double overlap, const vec3& wall_velocity, double dt) {
-  return to_contact_kinematics(wall_kinematics_of({to_lane(normal), overlap, p.radius[i], p.mass[i],
-                                                   to_lane(p.velocity[i] - wall_velocity), to_lane(p.angular_velocity[i]),
-                                                   to_lane(p.spin_axis[i]), p.moment_of_inertia[i]},
-                                                  dt));
+  return to_contact_kinematics(
+      wall_kinematics_of({to_lane(normal), overlap, p.radius[i], p.mass[i], to_lane(p.velocity[i] - wall_velocity),
+                          to_lane(p.angular_velocity[i]), to_lane(p.spin_axis[i]), p.moment_of_inertia[i]},
+                         dt));
 }
 
 /// The same from the store (tests and one-off evaluations; the engine passes its view).

@@ -29,8 +29,7 @@ std::string format_vector(const Vector& v) {
 class parameter_error : public std::invalid_argument {
  public:
   parameter_error(std::string parameter, const std::string& value, const std::string& valid_range)
-      : std::invalid_argument("invalid parameter '" + parameter + "' = " + value +
-                              ": valid range is " + valid_range),
+      : std::invalid_argument("invalid parameter '" + parameter + "' = " + value + ": valid range is " + valid_range),
         parameter_(std::move(parameter)) {}
   parameter_error(std::string parameter, double value, const std::string& valid_range)
       : parameter_error(std::move(parameter), detail::format_number(value), valid_range) {}
@@ -45,9 +44,8 @@ class parameter_error : public std::invalid_argument {
 class stability_error : public std::runtime_error {
  public:
   stability_error(const std::string& what_diverged, std::uint64_t step, double stable_time_step)
-      : std::runtime_error("simulation diverged at step " + std::to_string(step) + ": " +
-                           what_diverged + "; a stable time step is at most " +
-                           detail::format_number(stable_time_step) + " s"),
+      : std::runtime_error("simulation diverged at step " + std::to_string(step) + ": " + what_diverged +
+                           "; a stable time step is at most " + detail::format_number(stable_time_step) + " s"),
         step_(step),
         stable_time_step_(stable_time_step) {}
 

@@ -34,8 +34,7 @@ inline const vec3& finite(const std::string& name, const vec3& value) {
 /// lo < value <= hi (open below, closed above), e.g. restitution in (0, 1].
 inline double in_left_open(const std::string& name, double value, double lo, double hi) {
   if (!(value > lo && value <= hi)) {
-    throw parameter_error(name, value,
-                          "(" + detail::format_number(lo) + ", " + detail::format_number(hi) + "]");
+    throw parameter_error(name, value, "(" + detail::format_number(lo) + ", " + detail::format_number(hi) + "]");
   }
   return value;
 }
@@ -43,8 +42,7 @@ inline double in_left_open(const std::string& name, double value, double lo, dou
 /// lo < value < hi, e.g. Poisson ratio in (-1, 0.5).
 inline double in_open(const std::string& name, double value, double lo, double hi) {
   if (!(value > lo && value < hi)) {
-    throw parameter_error(name, value,
-                          "(" + detail::format_number(lo) + ", " + detail::format_number(hi) + ")");
+    throw parameter_error(name, value, "(" + detail::format_number(lo) + ", " + detail::format_number(hi) + ")");
   }
   return value;
 }
@@ -52,8 +50,7 @@ inline double in_open(const std::string& name, double value, double lo, double h
 /// lo <= value <= hi.
 inline double in_closed(const std::string& name, double value, double lo, double hi) {
   if (!(value >= lo && value <= hi)) {
-    throw parameter_error(name, value,
-                          "[" + detail::format_number(lo) + ", " + detail::format_number(hi) + "]");
+    throw parameter_error(name, value, "[" + detail::format_number(lo) + ", " + detail::format_number(hi) + "]");
   }
   return value;
 }

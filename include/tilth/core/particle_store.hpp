@@ -82,12 +82,12 @@ class particle_store {
 
   [[nodiscard]] std::size_t size() const noexcept { return position.size(); }
   [[nodiscard]] contact_arrays contact_view() const noexcept {
-    return {velocity.data(), angular_velocity.data(), spin_axis.data(), radius.data(), mass.data(),
-            inverse_mass.data(), moment_of_inertia.data()};
+    return {velocity.data(), angular_velocity.data(), spin_axis.data(),        radius.data(),
+            mass.data(),     inverse_mass.data(),     moment_of_inertia.data()};
   }
   [[nodiscard]] motion_arrays motion() noexcept {
-    return {position.data(), velocity.data(), angular_velocity.data(), force.data(), torque.data(),
-            inverse_mass.data(), inverse_moment_of_inertia.data()};
+    return {position.data(), velocity.data(),     angular_velocity.data(),         force.data(),
+            torque.data(),   inverse_mass.data(), inverse_moment_of_inertia.data()};
   }
   [[nodiscard]] bool empty() const noexcept { return position.empty(); }
 
@@ -100,9 +100,21 @@ class particle_store {
       for (std::size_t k = 0; k < order.size(); ++k) sorted[k] = values[order[k]];
       values.swap(sorted);
     };
-    apply(position); apply(velocity); apply(angular_velocity); apply(force); apply(torque); apply(rolling_moment);
-    apply(radius); apply(mass); apply(moment_of_inertia); apply(inverse_mass); apply(inverse_moment_of_inertia);
-    apply(spin_axis); apply(material); apply(id); apply(body);
+    apply(position);
+    apply(velocity);
+    apply(angular_velocity);
+    apply(force);
+    apply(torque);
+    apply(rolling_moment);
+    apply(radius);
+    apply(mass);
+    apply(moment_of_inertia);
+    apply(inverse_mass);
+    apply(inverse_moment_of_inertia);
+    apply(spin_axis);
+    apply(material);
+    apply(id);
+    apply(body);
   }
 
   /// Appends a solid sphere of the given density; returns its index.

@@ -57,7 +57,8 @@ inline std::vector<actual_coefficient> actual_coefficients(const anova_table& fi
   for (const auto& e : expansion)
     for (const auto& [m, c] : e)
       if (std::find(rows.begin(), rows.end(), m) == rows.end()) rows.push_back(m);
-  Eigen::MatrixXd transform = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(expansion.size()));
+  Eigen::MatrixXd transform =
+      Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(expansion.size()));
   for (std::size_t col = 0; col < expansion.size(); ++col)
     for (const auto& [m, c] : expansion[col]) {
       const auto row = std::find(rows.begin(), rows.end(), m) - rows.begin();
@@ -75,7 +76,8 @@ inline std::vector<actual_coefficient> actual_coefficients(const anova_table& fi
     a.term = rows[r].empty() ? "Intercept" : term_name(model_term{rows[r]}, names);
     a.coefficient = b[static_cast<Eigen::Index>(r)];
     if (covariance.size() > 0 && fit.t_limit) {
-      a.standard_error = std::sqrt(std::max(0.0, covariance(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(r))));
+      a.standard_error =
+          std::sqrt(std::max(0.0, covariance(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(r))));
       a.ci_low = a.coefficient - *fit.t_limit * *a.standard_error;
       a.ci_high = a.coefficient + *fit.t_limit * *a.standard_error;
     }

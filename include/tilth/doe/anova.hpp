@@ -79,10 +79,13 @@ inline anova_table analyze(const Eigen::MatrixXd& design, const Eigen::VectorXd&
                            const std::vector<model_term>& terms, const std::vector<std::string>& factor_names) {
   const Eigen::Index n = design.rows();
   const auto p = static_cast<Eigen::Index>(terms.size()) + 1;
-  if (response.size() != n) throw parameter_error("response rows", static_cast<double>(response.size()), "the number of runs");
+  if (response.size() != n)
+    throw parameter_error("response rows", static_cast<double>(response.size()), "the number of runs");
   if (static_cast<Eigen::Index>(factor_names.size()) != design.cols())
     throw parameter_error("factor names", static_cast<double>(factor_names.size()), "one per design column");
-  if (n < p) throw parameter_error("runs", static_cast<double>(n), "at least the number of model terms (" + std::to_string(p) + ")");
+  if (n < p)
+    throw parameter_error("runs", static_cast<double>(n),
+                          "at least the number of model terms (" + std::to_string(p) + ")");
   if (!response.allFinite()) throw parameter_error("response", "a non-finite value", "finite numbers");
 
   const Eigen::MatrixXd x = model_matrix(design, terms);
@@ -119,7 +122,9 @@ inline anova_table analyze(const Eigen::MatrixXd& design, const Eigen::VectorXd&
     const auto column = static_cast<Eigen::Index>(t) + 1;
     Eigen::MatrixXd reduced(n, p - 1);
     reduced << x.leftCols(column), x.rightCols(p - column - 1);
-    anova_row row = detail::make_row(term_name(terms[t], factor_names), detail::non_negative(detail::residual_sum_of_squares(reduced, response) - ss_residual), 1);
+    anova_row row =
+        detail::make_row(term_name(terms[t], factor_names),
+                         detail::non_negative(detail::residual_sum_of_squares(reduced, response) - ss_residual), 1);
     detail::set_f(row, ms_residual, df_residual);
     row.coefficient = out.coefficients[column];
     if (df_residual > 0) {
@@ -167,8 +172,10 @@ inline anova_table analyze(const Eigen::MatrixXd& design, const Eigen::VectorXd&
   for (Eigen::Index r = 0; r < n; ++r) {
     const double h = x.row(r) * xtx_inverse * x.row(r).transpose();
     mean_leverage += h / static_cast<double>(n);
-    if (!(1.0 - h > 1e-10)) press_defined = false;
-    else press += std::pow(residuals[r] / (1.0 - h), 2);
+    if (!(1.0 - h > 1e-10))
+      press_defined = false;
+    else
+      press += std::pow(residuals[r] / (1.0 - h), 2);
   }
   if (press_defined) out.pred_r2 = 1.0 - press / ss_total;
   out.std_dev = std::sqrt(ms_residual);

@@ -20,13 +20,16 @@ struct factor_levels {
 
   void validate() const {
     if (!std::isfinite(low) || !std::isfinite(high) || !(low < high))
-      throw parameter_error("levels of factor " + name, "low " + tilth::detail::format_number(low) + ", high " + tilth::detail::format_number(high),
+      throw parameter_error("levels of factor " + name,
+                            "low " + tilth::detail::format_number(low) + ", high " + tilth::detail::format_number(high),
                             "finite values with low < high");
     if (scale == level_scale::log && !(low > 0.0))
       throw parameter_error("low level of log-scale factor " + name, low, "(0, high)");
   }
   [[nodiscard]] double transform(double actual) const { return scale == level_scale::log ? std::log(actual) : actual; }
-  [[nodiscard]] double centre() const { return 0.5 * (transform(low) + transform(high)); }  ///< on the transformed scale
+  [[nodiscard]] double centre() const {
+    return 0.5 * (transform(low) + transform(high));
+  }  ///< on the transformed scale
   [[nodiscard]] double half_range() const { return 0.5 * (transform(high) - transform(low)); }
 
   [[nodiscard]] double to_actual(double coded) const {

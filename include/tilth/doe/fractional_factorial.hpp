@@ -19,16 +19,19 @@ namespace tilth::doe {
 
 struct fractional_factorial_design {
   design_matrix design;
-  std::vector<std::string> generators;       ///< "E=ABCD", in the factor letters A, B, ... (no I)
+  std::vector<std::string> generators;        ///< "E=ABCD", in the factor letters A, B, ... (no I)
   std::vector<std::uint32_t> defining_words;  ///< every word of I = ..., bit f for factor f
-  int resolution = 0;                        ///< length of the shortest word; 0 for a full factorial
+  int resolution = 0;                         ///< length of the shortest word; 0 for a full factorial
 };
 
 namespace detail {
 
 /// Generators of 2^(k-p): one string of base-factor letters per generated factor.
 inline std::vector<std::string> fraction_generators(int k, int p) {
-  struct entry { int k, p; std::vector<std::string> words; };
+  struct entry {
+    int k, p;
+    std::vector<std::string> words;
+  };
   static const std::vector<entry> table = {
       {3, 1, {"AB"}},
       {4, 1, {"ABC"}},

@@ -61,7 +61,8 @@ inline Eigen::MatrixXd model_matrix(const Eigen::MatrixXd& design, const std::ve
 }
 
 /// The model's prediction at one coded point: coefficients are the intercept, then the terms.
-inline double predict(const std::vector<model_term>& terms, const Eigen::VectorXd& coefficients, const Eigen::VectorXd& point) {
+inline double predict(const std::vector<model_term>& terms, const Eigen::VectorXd& coefficients,
+                      const Eigen::VectorXd& point) {
   double y = coefficients[0];
   for (std::size_t t = 0; t < terms.size(); ++t) {
     double v = coefficients[static_cast<Eigen::Index>(t) + 1];

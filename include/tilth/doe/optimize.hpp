@@ -37,14 +37,20 @@ enum class goal_kind { maximize, minimize, target };
 struct response_goal {
   goal_kind kind = goal_kind::maximize;
   double lower = 0.0, upper = 1.0;  ///< L and U
-  double target = 0.0;             ///< T, for goal_kind::target
-  double weight = 1.0;             ///< shape exponent w
-  double importance = 1.0;         ///< exponent r in D = (prod d_i^r_i)^(1 / sum r_i)
+  double target = 0.0;              ///< T, for goal_kind::target
+  double weight = 1.0;              ///< shape exponent w
+  double importance = 1.0;          ///< exponent r in D = (prod d_i^r_i)^(1 / sum r_i)
 
   void validate(const std::string& name) const {
-    if (!(lower < upper)) throw parameter_error("desirability range of " + name, "[" + tilth::detail::format_number(lower) + ", " + tilth::detail::format_number(upper) + "]", "lower < upper");
+    if (!(lower < upper))
+      throw parameter_error(
+          "desirability range of " + name,
+          "[" + tilth::detail::format_number(lower) + ", " + tilth::detail::format_number(upper) + "]",
+          "lower < upper");
     if (kind == goal_kind::target && !(target >= lower && target <= upper))
-      throw parameter_error("target of " + name, target, "[" + tilth::detail::format_number(lower) + ", " + tilth::detail::format_number(upper) + "]");
+      throw parameter_error(
+          "target of " + name, target,
+          "[" + tilth::detail::format_number(lower) + ", " + tilth::detail::format_number(upper) + "]");
     if (!(weight > 0.0)) throw parameter_error("desirability weight of " + name, weight, "(0, inf)");
     if (!(importance > 0.0)) throw parameter_error("importance of " + name, importance, "(0, inf)");
   }
@@ -53,8 +59,10 @@ struct response_goal {
 inline double desirability(const response_goal& g, double y) {
   const double L = g.lower, U = g.upper;
   switch (g.kind) {
-    case goal_kind::maximize: return y <= L ? 0.0 : y >= U ? 1.0 : std::pow((y - L) / (U - L), g.weight);
-    case goal_kind::minimize: return y >= U ? 0.0 : y <= L ? 1.0 : std::pow((U - y) / (U - L), g.weight);
+    case goal_kind::maximize:
+      return y <= L ? 0.0 : y >= U ? 1.0 : std::pow((y - L) / (U - L), g.weight);
+    case goal_kind::minimize:
+      return y >= U ? 0.0 : y <= L ? 1.0 : std::pow((U - y) / (U - L), g.weight);
     case goal_kind::target:
       if (y < L || y > U) return 0.0;
       if (y <= g.target) return g.target > L ? std::pow((y - L) / (g.target - L), g.weight) : 1.0;
@@ -110,18 +118,29 @@ Eigen::VectorXd nelder_mead_in_box(const Objective& f, Eigen::VectorXd start, do
     if (fr > fv[best]) {
       const Eigen::VectorXd expanded = clamp(centroid + 2.0 * (centroid - v[worst]));
       const double fe = f(expanded);
-      if (fe > fr) { v[worst] = expanded; fv[worst] = fe; }
-      else { v[worst] = reflected; fv[worst] = fr; }
+      if (fe > fr) {
+        v[worst] = expanded;
+        fv[worst] = fe;
+      } else {
+        v[worst] = reflected;
+        fv[worst] = fr;
+      }
     } else if (fr > fv[second]) {
-      v[worst] = reflected; fv[worst] = fr;
+      v[worst] = reflected;
+      fv[worst] = fr;
     } else {
       const Eigen::VectorXd contracted = fr > fv[worst] ? clamp(centroid + 0.5 * (reflected - centroid))
                                                         : clamp(centroid + 0.5 * (v[worst] - centroid));
       const double fc = f(contracted);
-      if (fc > std::max(fr, fv[worst])) { v[worst] = contracted; fv[worst] = fc; }
-      else {
+      if (fc > std::max(fr, fv[worst])) {
+        v[worst] = contracted;
+        fv[worst] = fc;
+      } else {
         for (std::size_t i = 0; i < v.size(); ++i)
-          if (i != best) { v[i] = clamp(v[best] + 0.5 * (v[i] - v[best])); fv[i] = f(v[i]); }
+          if (i != best) {
+            v[i] = clamp(v[best] + 0.5 * (v[i] - v[best]));
+            fv[i] = f(v[i]);
+          }
       }
     }
   }
@@ -145,8 +164,12 @@ Eigen::VectorXd polish_in_box(const Objective& f, Eigen::VectorXd x) {
     if (!(gradient.norm() > 0.0)) break;
     const Eigen::VectorXd trial = (x + step * gradient / gradient.norm()).cwiseMax(-1.0).cwiseMin(1.0);
     const double trial_value = f(trial);
-    if (trial_value > value) { x = trial; value = trial_value; step *= 1.5; }
-    else step *= 0.5;
+    if (trial_value > value) {
+      x = trial;
+      value = trial_value;
+      step *= 1.5;
+    } else
+      step *= 0.5;
   }
   return x;
 }
@@ -154,10 +177,12 @@ Eigen::VectorXd polish_in_box(const Objective& f, Eigen::VectorXd x) {
 }  // namespace detail
 
 /// The distinct optima of the combined goal in the coded box, best first.
-inline std::vector<optimum> optimize(const std::vector<fitted_response>& responses, const std::vector<response_goal>& goals,
-                                     int factors, const optimize_options& options = {}) {
+inline std::vector<optimum> optimize(const std::vector<fitted_response>& responses,
+                                     const std::vector<response_goal>& goals, int factors,
+                                     const optimize_options& options = {}) {
   if (responses.empty() || responses.size() != goals.size())
-    throw parameter_error("goals", static_cast<double>(goals.size()), "one per response (" + std::to_string(responses.size()) + ")");
+    throw parameter_error("goals", static_cast<double>(goals.size()),
+                          "one per response (" + std::to_string(responses.size()) + ")");
   if (factors < 1) throw parameter_error("factors", factors, "[1, inf)");
   for (std::size_t i = 0; i < goals.size(); ++i) goals[i].validate(responses[i].name);
   const bool direct = responses.size() == 1 && goals[0].kind != goal_kind::target;
@@ -193,7 +218,10 @@ inline std::vector<optimum> optimize(const std::vector<fitted_response>& respons
     for (int f = 0; f < factors; ++f) x[f] = random.uniform(-1.0, 1.0);
     starts.push_back(x);
   }
-  struct end_point { Eigen::VectorXd x; double value; };
+  struct end_point {
+    Eigen::VectorXd x;
+    double value;
+  };
   std::vector<end_point> ends;
   for (const auto& s : starts) {
     Eigen::VectorXd x = detail::nelder_mead_in_box(objective, s, 0.25);
@@ -207,7 +235,10 @@ inline std::vector<optimum> optimize(const std::vector<fitted_response>& respons
     if (static_cast<int>(out.size()) >= options.max_solutions) break;
     bool distinct = true;
     for (const auto& o : out)
-      if ((o.coded - e.x).norm() < options.distinct_distance) { distinct = false; break; }
+      if ((o.coded - e.x).norm() < options.distinct_distance) {
+        distinct = false;
+        break;
+      }
     if (!distinct) continue;
     optimum o;
     o.coded = e.x;

@@ -40,7 +40,8 @@ inline design_matrix cyclic_design(const std::vector<int>& generator) {
   const int runs = columns + 1;
   design_matrix d(runs, columns);
   for (int r = 0; r < runs - 1; ++r)
-    for (int c = 0; c < columns; ++c) d(r, c) = generator[static_cast<std::size_t>(((c - r) % columns + columns) % columns)];
+    for (int c = 0; c < columns; ++c)
+      d(r, c) = generator[static_cast<std::size_t>(((c - r) % columns + columns) % columns)];
   d.row(runs - 1).setConstant(-1.0);
   return d;
 }
@@ -56,8 +57,10 @@ inline Eigen::MatrixXd paley_two(int q) {
   for (int i = 0; i < m; ++i)
     for (int j = 0; j < m; ++j) {
       const double c = conference(i, j);
-      if (i == j) h.block<2, 2>(2 * i, 2 * j) << 1.0, 1.0, 1.0, -1.0;  // I (x) [1 1; 1 -1]
-      else h.block<2, 2>(2 * i, 2 * j) << c, -c, -c, -c;              // C (x) [1 -1; -1 -1]
+      if (i == j)
+        h.block<2, 2>(2 * i, 2 * j) << 1.0, 1.0, 1.0, -1.0;  // I (x) [1 1; 1 -1]
+      else
+        h.block<2, 2>(2 * i, 2 * j) << c, -c, -c, -c;  // C (x) [1 -1; -1 -1]
     }
   return h;
 }
@@ -99,7 +102,8 @@ inline design_matrix plackett_burman(int runs) {
 inline design_matrix plackett_burman_for(int factors, int runs = 0) {
   if (factors < 1 || factors > 47) throw parameter_error("factors", factors, "[1, 47]");
   if (runs == 0) runs = 4 * (factors / 4 + 1) < 8 ? 8 : 4 * (factors / 4 + 1);
-  if (runs - 1 < factors) throw parameter_error("runs", runs, "more than the number of factors (" + std::to_string(factors) + ")");
+  if (runs - 1 < factors)
+    throw parameter_error("runs", runs, "more than the number of factors (" + std::to_string(factors) + ")");
   return plackett_burman(runs);
 }
 

@@ -15,7 +15,8 @@ namespace tilth::doe {
 /// Coded points of the path: row s is the centre plus (s + 1) steps.
 inline std::vector<std::vector<double>> steepest_path(const std::vector<double>& coefficients, std::size_t reference,
                                                       double reference_step, int steps, bool descent = false) {
-  if (reference >= coefficients.size()) throw parameter_error("reference factor", static_cast<double>(reference), "one of the chosen factors");
+  if (reference >= coefficients.size())
+    throw parameter_error("reference factor", static_cast<double>(reference), "one of the chosen factors");
   if (!(std::abs(coefficients[reference]) > 0.0))
     throw parameter_error("coefficient of the reference factor", coefficients[reference], "non-zero");
   if (!(reference_step > 0.0)) throw parameter_error("step", reference_step, "(0, inf) coded units");
@@ -40,7 +41,8 @@ inline double coded_step(const factor_levels& reference, double actual_step) {
       throw parameter_error("step of log-scale factor " + reference.name, actual_step, "a ratio in (0, 1) or (1, inf)");
     return std::abs(std::log(actual_step)) / reference.half_range();
   }
-  if (!(std::abs(actual_step) > 0.0)) throw parameter_error("step of factor " + reference.name, actual_step, "non-zero");
+  if (!(std::abs(actual_step) > 0.0))
+    throw parameter_error("step of factor " + reference.name, actual_step, "non-zero");
   return std::abs(actual_step) / reference.half_range();
 }
 

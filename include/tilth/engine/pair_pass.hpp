@@ -60,7 +60,7 @@ TILTH_INLINE void subtract(vec3& to, const vec3& v) {
 /// The shares [first, last), their values alongside, into the spheres they name, in plan
 /// order; a slot whose pair was out of reach this step was not written and is skipped.
 TILTH_INLINE void add_shares(vec3* force, vec3* torque, double* rolling_moment, const share_target* first,
-                                    const share_target* last, const partner_share* value, const touch* touching) {
+                             const share_target* last, const partner_share* value, const touch* touching) {
   for (; first != last; ++first, ++value)
     if (touching[first->entry] == touch::yes) {
       subtract(force[first->sphere], value->force);
@@ -78,12 +78,11 @@ struct pair_pass {
   /// loop; other laws in two stages (contact_model does) the staged pair loop; others (only
   /// operator()) the one-pass loop.
   static constexpr bool lane_law = requires { requires ContactLaw::has_lanes; };
-  static constexpr bool staged_law =
-      requires(const ContactLaw& law, const contact_kinematics& k, const pair_type& pp, history_type& h,
-               const normal_result& n) {
-        { law.normal_stage(k, pp, h) } -> std::same_as<normal_result>;
-        { law.finish(k, pp, n, h) } -> std::same_as<contact_response>;
-      };
+  static constexpr bool staged_law = requires(const ContactLaw& law, const contact_kinematics& k, const pair_type& pp,
+                                              history_type& h, const normal_result& n) {
+    { law.normal_stage(k, pp, h) } -> std::same_as<normal_result>;
+    { law.finish(k, pp, n, h) } -> std::same_as<contact_response>;
+  };
 
   /// A contact between the two stages of the staged pair loop: what its normal stage computed.
   struct staged_contact {
@@ -152,7 +151,8 @@ struct pair_pass {
   /// material index) for each in reach, slots from 0. Returns the number taken.
   template <class Add>
   TILTH_INLINE static std::size_t gather_touching(const pair_loop_arrays& a, const ContactLaw& law, std::uint32_t& i,
-                                                  std::uint32_t& k, std::uint32_t end, std::size_t capacity, Add&& add) {
+                                                  std::uint32_t& k, std::uint32_t end, std::size_t capacity,
+                                                  Add&& add) {
     std::size_t count = 0;
     for (; i < end; ++i, k = a.row_start[i]) {
       const vec3 xi = a.spheres.position[i];
@@ -271,39 +271,41 @@ struct pair_pass {
     lane_batch batch;
     std::uint32_t i = begin, k = begin < end ? a.row_start[begin] : 0;
     while (i < end) {
-      const std::size_t count = gather_touching(
-          a, law, i, k, end, lane_batch_size,
-          [&](std::size_t c, std::uint32_t row, std::uint32_t j, std::uint32_t entry, const vec3& d, double distance_squared,
-              double ri, std::size_t row_material) TILTH_LAMBDA_INLINE {
-            batch.row[c] = row;
-            batch.entry[c] = entry;
-            batch.pair_index[c] = static_cast<std::uint32_t>(row_material + a.spheres.material[j]);
-            batch.offset.set(c, d);
-            batch.distance[c] = std::sqrt(distance_squared);
-            batch.radius_i[c] = ri;
-            batch.radius_j[c] = v.radius[j];
-            batch.inverse_mass_i[c] = v.inverse_mass[row];
-            batch.inverse_mass_j[c] = v.inverse_mass[j];
-            batch.relative_velocity.set(c, vec3(v.velocity[row] - v.velocity[j]));
-            batch.angular_velocity_i.set(c, v.angular_velocity[row]);
-            batch.angular_velocity_j.set(c, v.angular_velocity[j]);
-            if (spin_axes) {
-              batch.spin_axis_i.set(c, v.spin_axis[row]);
-              batch.spin_axis_j.set(c, v.spin_axis[j]);
-            }
-            batch.moment_of_inertia_i[c] = v.moment_of_inertia[row];
-            batch.moment_of_inertia_j[c] = v.moment_of_inertia[j];
-            const typename lane_batch::lane_history history = ContactLaw::to_lanes(a.history[entry]);
-            for (std::size_t h = 0; h < lane_batch::history_vectors; ++h) batch.history[h].set(c, history[h]);
-          });
+      const std::size_t count =
+          gather_touching(a, law, i, k, end, lane_batch_size,
+                          [&](std::size_t c, std::uint32_t row, std::uint32_t j, std::uint32_t entry, const vec3& d,
+                              double distance_squared, double ri, std::size_t row_material) TILTH_LAMBDA_INLINE {
+                            batch.row[c] = row;
+                            batch.entry[c] = entry;
+                            batch.pair_index[c] = static_cast<std::uint32_t>(row_material + a.spheres.material[j]);
+                            batch.offset.set(c, d);
+                            batch.distance[c] = std::sqrt(distance_squared);
+                            batch.radius_i[c] = ri;
+                            batch.radius_j[c] = v.radius[j];
+                            batch.inverse_mass_i[c] = v.inverse_mass[row];
+                            batch.inverse_mass_j[c] = v.inverse_mass[j];
+                            batch.relative_velocity.set(c, vec3(v.velocity[row] - v.velocity[j]));
+                            batch.angular_velocity_i.set(c, v.angular_velocity[row]);
+                            batch.angular_velocity_j.set(c, v.angular_velocity[j]);
+                            if (spin_axes) {
+                              batch.spin_axis_i.set(c, v.spin_axis[row]);
+                              batch.spin_axis_j.set(c, v.spin_axis[j]);
+                            }
+                            batch.moment_of_inertia_i[c] = v.moment_of_inertia[row];
+                            batch.moment_of_inertia_j[c] = v.moment_of_inertia[j];
+                            const typename lane_batch::lane_history history = ContactLaw::to_lanes(a.history[entry]);
+                            for (std::size_t h = 0; h < lane_batch::history_vectors; ++h)
+                              batch.history[h].set(c, history[h]);
+                          });
       lane_evaluate(law, batch, count, a.table, a.dt);
       for (std::size_t c = 0; c < count; ++c) {
         const std::uint32_t si = batch.row[c], entry = batch.entry[c];
         typename lane_batch::lane_history history;
         for (std::size_t h = 0; h < lane_batch::history_vectors; ++h) history[h] = batch.history[h].get(c);
         ContactLaw::from_lanes(history, a.history[entry]);
-        const contact_response r{to_vec3(batch.force.get(c)), to_vec3(batch.torque_i.get(c)), to_vec3(batch.torque_j.get(c)), 0.0,
-                                 batch.rolling_moment_i[c], batch.rolling_moment_j[c]};
+        const contact_response r{to_vec3(batch.force.get(c)),    to_vec3(batch.torque_i.get(c)),
+                                 to_vec3(batch.torque_j.get(c)), 0.0,
+                                 batch.rolling_moment_i[c],      batch.rolling_moment_j[c]};
         apply_pair(a, si, a.partner[entry], entry, r, begin, end);
         contacts += batch.overlap[c] > 0.0 ? 1 : 0;
       }
@@ -328,8 +330,8 @@ struct pair_pass {
       // Stage 1: up to staged_batch touching pairs, resuming where the last batch stopped.
       const std::size_t count = gather_touching(
           a, law, i, k, end, staged_batch,
-          [&](std::size_t slot, std::uint32_t row, std::uint32_t j, std::uint32_t entry, const vec3& d, double distance_squared,
-              double /*ri*/, std::size_t row_material) TILTH_LAMBDA_INLINE {
+          [&](std::size_t slot, std::uint32_t row, std::uint32_t j, std::uint32_t entry, const vec3& d,
+              double distance_squared, double /*ri*/, std::size_t row_material) TILTH_LAMBDA_INLINE {
             staged_contact& c = batch[slot];
             c.i = row;
             c.k = entry;
@@ -341,7 +343,8 @@ struct pair_pass {
       for (std::size_t c = 0; c < count; ++c) {
         const staged_contact& s = batch[c];
         const std::uint32_t si = s.i, j = a.partner[s.k];
-        const pair_type& pp = a.table[static_cast<std::size_t>(a.spheres.material[si]) * a.materials + a.spheres.material[j]];
+        const pair_type& pp =
+            a.table[static_cast<std::size_t>(a.spheres.material[si]) * a.materials + a.spheres.material[j]];
         const contact_kinematics kin = complete_pair_kinematics(a.view, si, j, s.geometry, a.dt);
         apply_pair(a, si, j, s.k, law.finish(kin, pp, s.normal_part, a.history[s.k]), begin, end);
         contacts += s.geometry.overlap > 0.0 ? 1 : 0;
@@ -377,9 +380,12 @@ struct pair_pass {
   /// the spheres, on partners outside to their share slots. Returns the number of touching pairs.
   static std::size_t rows(const ContactLaw& law, const pair_loop_arrays& a, bool spin_axes, std::uint32_t begin,
                           std::uint32_t end) {
-    if constexpr (lane_law) return lane_rows(law, a, spin_axes, begin, end);
-    else if constexpr (staged_law) return staged_rows(law, a, begin, end);
-    else return single_pass_rows(law, a, begin, end);
+    if constexpr (lane_law)
+      return lane_rows(law, a, spin_axes, begin, end);
+    else if constexpr (staged_law)
+      return staged_rows(law, a, begin, end);
+    else
+      return single_pass_rows(law, a, begin, end);
   }
 };
 

@@ -79,10 +79,17 @@ struct plane_wall_pass {
     auto settings = law.settings_for_lanes();
     opaque_to_optimiser(settings);  // see lane_evaluate
     for (std::size_t c = 0; c < count; ++c) {
-      const wall_inputs in{normal, batch->overlap[c], batch->radius[c], batch->mass[c], batch->relative_velocity.get(c),
-                           batch->angular_velocity.get(c), batch->spin_axis.get(c), batch->moment_of_inertia[c]};
+      const wall_inputs in{normal,
+                           batch->overlap[c],
+                           batch->radius[c],
+                           batch->mass[c],
+                           batch->relative_velocity.get(c),
+                           batch->angular_velocity.get(c),
+                           batch->spin_axis.get(c),
+                           batch->moment_of_inertia[c]};
       lane_kinematics k = wall_kinematics_of(in, dt);  // not const (see lane_evaluate)
-      const lane_response r = pair_pass_type::law_in_lane(law, k, table[batch->pair_index[c]], batch->history, c, settings);
+      const lane_response r =
+          pair_pass_type::law_in_lane(law, k, table[batch->pair_index[c]], batch->history, c, settings);
       batch->force.set(c, r.force_on_i);
       batch->torque.set(c, r.torque_on_i);
       batch->rolling_moment[c] = r.rolling_moment_i;

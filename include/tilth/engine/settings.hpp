@@ -6,15 +6,15 @@
 namespace tilth {
 
 struct simulation_settings {
-  double time_step = 0.0;                     ///< s, fixed
-  vec3 gravity = vec3(0.0, 0.0, -9.81);       ///< m/s^2
-  vec3 domain_lower = vec3::Constant(-1.0);   ///< spheres must stay inside this box (m)
+  double time_step = 0.0;                    ///< s, fixed
+  vec3 gravity = vec3(0.0, 0.0, -9.81);      ///< m/s^2
+  vec3 domain_lower = vec3::Constant(-1.0);  ///< spheres must stay inside this box (m)
   vec3 domain_upper = vec3::Constant(1.0);
   /// Stable limit = min(rayleigh_fraction_limit * T_R, t_contact / hertz_steps_per_contact), t_contact
   /// the law's contact duration (Hertz: at the impact speed; contact/law_traits.hpp).
-  double rayleigh_fraction_limit = 0.4;       ///< EDEM's upper guideline (docs/physics.md §6)
-  double hertz_steps_per_contact = 10.0;      ///< EDEM advises >= 6, better 10
-  bool allow_unstable_time_step = false;      ///< run even above the stable limit
+  double rayleigh_fraction_limit = 0.4;   ///< EDEM's upper guideline (docs/physics.md §6)
+  double hertz_steps_per_contact = 10.0;  ///< EDEM advises >= 6, better 10
+  bool allow_unstable_time_step = false;  ///< run even above the stable limit
   /// Runaway check: a sphere moving more than this fraction of the smallest radius in one
   /// step means the integration has lost the contact dynamics.
   double runaway_displacement_fraction = 0.5;
@@ -34,7 +34,9 @@ struct null_observer {
 };
 struct never_stop {
   template <class S>
-  bool operator()(const S&) const noexcept { return false; }
+  bool operator()(const S&) const noexcept {
+    return false;
+  }
 };
 
 }  // namespace tilth

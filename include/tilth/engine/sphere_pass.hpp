@@ -24,10 +24,10 @@ struct sphere_pass {
   // Out of line: inlined into its chunk lambda GCC 12 makes the loop a third longer (settle
   // n = 16, callgrind: 1.088e9 instructions inlined, 1.055e9 out of line).
   template <pass_kind Kind, bool Bodies, bool Spin, bool Resisted>
-  [[gnu::noinline]] static double range(const motion_arrays s, vec3* const force, vec3* const torque, double* const rolling_moment,
-                             vec3* const spin_axis,
-                                  const std::uint32_t* const body, const std::size_t begin, const std::size_t end,
-                                  const vec3 g, const double dt) {
+  [[gnu::noinline]] static double range(const motion_arrays s, vec3* const force, vec3* const torque,
+                                        double* const rolling_moment, vec3* const spin_axis,
+                                        const std::uint32_t* const body, const std::size_t begin, const std::size_t end,
+                                        const vec3 g, const double dt) {
     constexpr bool leapfrog = requires { Integrator::kick_drift_after_kick(s, std::size_t{}, g, dt); };
     // The largest squared speed, kept as bits: for non-negative doubles the bit patterns order
     // as the values do and every NaN lies above +inf, so an integer max keeps a NaN without a

@@ -47,7 +47,7 @@ class surface_set {
     material_id material = 0;
     wall_motion motion;
     vec3 force = vec3::Zero(), torque = vec3::Zero();
-    double extent = 0.0;  ///< largest distance of the surface from the axis point
+    double extent = 0.0;                                     ///< largest distance of the surface from the axis point
     double moved = std::numeric_limits<double>::infinity();  ///< since the candidates were made
     std::vector<std::uint32_t> candidates;
     std::vector<std::array<slot, 4>> slots;
@@ -137,7 +137,8 @@ class surface_set {
           chosen->feature = c.feature;
           chosen->normal = c.normal;
           const vec3 surface_velocity = v + w.cross(vec3(c.point - s.motion.axis_point));
-          const contact_kinematics kin = make_wall_kinematics(p, i, c.normal, p.radius[i] - c.distance, surface_velocity, dt);
+          const contact_kinematics kin =
+              make_wall_kinematics(p, i, c.normal, p.radius[i] - c.distance, surface_velocity, dt);
           const contact_response r = law(kin, pp, chosen->history);
           p.force[i] += r.force_on_i;
           p.torque[i] += r.torque_on_i;
@@ -179,7 +180,8 @@ class surface_set {
  private:
   /// The shape's box, infinite components clipped to the domain.
   [[nodiscard]] std::pair<vec3, vec3> bounds(const surface& s) const {
-    auto [lo, hi] = std::visit([](const Surface auto& shape) { return std::pair<vec3, vec3>(shape.bounds()); }, s.shape);
+    auto [lo, hi] =
+        std::visit([](const Surface auto& shape) { return std::pair<vec3, vec3>(shape.bounds()); }, s.shape);
     if (!lo.allFinite() || !hi.allFinite()) return {lo.cwiseMax(lower_), hi.cwiseMin(upper_)};
     return {lo, hi};
   }
@@ -190,7 +192,8 @@ class surface_set {
     std::vector<std::uint32_t> fresh;
     for (std::size_t i = 0; i < p.size(); ++i) {
       const double reach =
-          p.radius[i] + law.interaction_range(table[p.material[i] * materials + s.material], p.radius[i], wall_radius) + skin;
+          p.radius[i] + law.interaction_range(table[p.material[i] * materials + s.material], p.radius[i], wall_radius) +
+          skin;
       if ((p.position[i].array() >= lo.array() - reach).all() && (p.position[i].array() <= hi.array() + reach).all())
         fresh.push_back(static_cast<std::uint32_t>(i));
     }

@@ -30,8 +30,8 @@ struct fill_region {
   enum class kind { box, cylinder, annulus };
   kind shape = kind::box;
   vec3 lower = vec3::Zero(), upper = vec3::Zero();  ///< box; for cylinders only z is used
-  vec3 centre = vec3::Zero();                        ///< cylinder / annulus axis (x, y)
-  double inner_radius = 0.0, outer_radius = 0.0;     ///< annulus (inner 0 = cylinder)
+  vec3 centre = vec3::Zero();                       ///< cylinder / annulus axis (x, y)
+  double inner_radius = 0.0, outer_radius = 0.0;    ///< annulus (inner 0 = cylinder)
 
   static fill_region box(const vec3& lower, const vec3& upper) { return {kind::box, lower, upper, {}, 0, 0}; }
   static fill_region cylinder(const vec3& centre, double radius, double z_low, double z_high) {
@@ -44,11 +44,13 @@ struct fill_region {
   void validate() const {
     if (shape == kind::box) {
       for (int d = 0; d < 3; ++d)
-        if (!(upper[d] > lower[d])) throw parameter_error("fill box extent", upper[d] - lower[d], "(0, inf) on every axis");
+        if (!(upper[d] > lower[d]))
+          throw parameter_error("fill box extent", upper[d] - lower[d], "(0, inf) on every axis");
     } else {
       if (!(upper.z() > lower.z())) throw parameter_error("fill cylinder height", upper.z() - lower.z(), "(0, inf)");
       check::positive("fill outer radius", outer_radius);
-      if (!(inner_radius >= 0.0 && inner_radius < outer_radius)) throw parameter_error("fill inner radius", inner_radius, "[0, outer radius)");
+      if (!(inner_radius >= 0.0 && inner_radius < outer_radius))
+        throw parameter_error("fill inner radius", inner_radius, "[0, outer radius)");
     }
   }
   [[nodiscard]] double volume() const {
@@ -68,7 +70,8 @@ struct fill_region {
     if (rout <= rin || upper.z() - lower.z() < 2.0 * r) return false;
     const double rho = std::sqrt(random.uniform(rin * rin, rout * rout));  // uniform in area
     const double phi = random.uniform(0.0, 2.0 * std::numbers::pi);
-    x = vec3(centre.x() + rho * std::cos(phi), centre.y() + rho * std::sin(phi), random.uniform(lower.z() + r, upper.z() - r));
+    x = vec3(centre.x() + rho * std::cos(phi), centre.y() + rho * std::sin(phi),
+             random.uniform(lower.z() + r, upper.z() - r));
     return true;
   }
 };
@@ -79,15 +82,16 @@ struct placed_sphere {
 };
 
 struct fill_target {
-  std::size_t count = 0;         ///< stop at this many spheres (0: no count target)
-  double solid_fraction = 0.0;   ///< or at this solid fraction of the region (0: none)
+  std::size_t count = 0;                    ///< stop at this many spheres (0: no count target)
+  double solid_fraction = 0.0;              ///< or at this solid fraction of the region (0: none)
   std::size_t attempts_per_sphere = 10000;  ///< failed placements in a row before giving up
 };
 
 /// Random sequential placement, checking against `existing` spheres too (for staged fills).
 class sphere_filler {
  public:
-  sphere_filler(const fill_region& region, double cell, std::uint64_t seed) : region_(region), cell_(cell), random_(seed) {
+  sphere_filler(const fill_region& region, double cell, std::uint64_t seed)
+      : region_(region), cell_(cell), random_(seed) {
     region.validate();
     check::positive("fill cell size", cell);
   }
@@ -100,8 +104,10 @@ class sphere_filler {
   std::size_t fill(const size_distribution& sizes, const fill_target& target, double overlap_tolerance = 0.0) {
     if (target.count == 0 && !(target.solid_fraction > 0.0))
       throw parameter_error("fill target", 0.0, "a count > 0 or a solid fraction in (0, 0.74)");
-    if (target.solid_fraction < 0.0 || target.solid_fraction >= 0.74) throw parameter_error("fill solid fraction", target.solid_fraction, "[0, 0.74)");
-    if (sizes.largest() > cell_) throw parameter_error("largest radius", sizes.largest(), "(0, cell size " + detail::format_number(cell_) + "]");
+    if (target.solid_fraction < 0.0 || target.solid_fraction >= 0.74)
+      throw parameter_error("fill solid fraction", target.solid_fraction, "[0, 0.74)");
+    if (sizes.largest() > cell_)
+      throw parameter_error("largest radius", sizes.largest(), "(0, cell size " + detail::format_number(cell_) + "]");
     const std::size_t start = spheres_.size();
     std::size_t failures = 0;
     auto done = [&] {
@@ -118,7 +124,8 @@ class sphere_filler {
         continue;
       }
       if (++failures >= target.attempts_per_sphere)
-        throw parameter_error("fill target", target.count > 0 ? static_cast<double>(target.count) : target.solid_fraction,
+        throw parameter_error("fill target",
+                              target.count > 0 ? static_cast<double>(target.count) : target.solid_fraction,
                               "reachable by random placement: stopped at " + std::to_string(spheres_.size() - start) +
                                   " spheres, solid fraction " + detail::format_number(solid_fraction()) +
                                   " (random placement slows above ~0.25; settle and fill again)");
@@ -171,8 +178,8 @@ class sphere_filler {
 };
 
 /// One-stage fill.
-inline std::vector<placed_sphere> random_fill(const fill_region& region, const size_distribution& sizes, const fill_target& target,
-                                              std::uint64_t seed) {
+inline std::vector<placed_sphere> random_fill(const fill_region& region, const size_distribution& sizes,
+                                              const fill_target& target, std::uint64_t seed) {
   sphere_filler f(region, sizes.largest(), seed);
   f.fill(sizes, target);
   return f.spheres();
@@ -198,8 +205,8 @@ inline int ring_count(double ring_radius, double r, double spacing = 1.0) {
 /// Rings of equal spheres (radius r) on the mid-surface of a cylindrical shell about z through
 /// `centre`, from z_low to z_high; neighbours in a ring and between rings sit `spacing` x 2r apart
 /// (< 1 overlaps them); staggered rings are turned by half a step, aligned ones form columns.
-inline std::vector<placed_sphere> ring_fill(const vec3& centre, double ring_radius, double r, double z_low, double z_high, double spacing = 1.0,
-                                            bool staggered = true) {
+inline std::vector<placed_sphere> ring_fill(const vec3& centre, double ring_radius, double r, double z_low,
+                                            double z_high, double spacing = 1.0, bool staggered = true) {
   check::positive("ring radius", ring_radius);
   check::positive("sphere radius", r);
   if (!(spacing > 0.0 && spacing <= 2.0)) throw parameter_error("ring spacing", spacing, "(0, 2] sphere diameters");
@@ -210,7 +217,8 @@ inline std::vector<placed_sphere> ring_fill(const vec3& centre, double ring_radi
   // Staggered rings: axial pitch so that a sphere and its two neighbours in the next ring are
   // `pitch` apart; aligned rings: `pitch` between a sphere and the one above it.
   const double half_chord = 2.0 * ring_radius * std::sin(0.25 * step);
-  const double axial = staggered ? std::sqrt(std::max(pitch * pitch - half_chord * half_chord, 0.25 * pitch * pitch)) : pitch;
+  const double axial =
+      staggered ? std::sqrt(std::max(pitch * pitch - half_chord * half_chord, 0.25 * pitch * pitch)) : pitch;
   std::vector<placed_sphere> out;
   int ring = 0;
   for (double z = z_low + r; z <= z_high - r + 1e-12 * (z_high - z_low); z += axial, ++ring)
@@ -223,7 +231,8 @@ inline std::vector<placed_sphere> ring_fill(const vec3& centre, double ring_radi
 
 /// A uniformly random rotation (Shoemake 1992) from the stream.
 inline Eigen::Quaterniond random_orientation(random_stream& random) {
-  const double u1 = random.uniform(), u2 = 2.0 * std::numbers::pi * random.uniform(), u3 = 2.0 * std::numbers::pi * random.uniform();
+  const double u1 = random.uniform(), u2 = 2.0 * std::numbers::pi * random.uniform(),
+               u3 = 2.0 * std::numbers::pi * random.uniform();
   const double a = std::sqrt(1.0 - u1), b = std::sqrt(u1);
   return Eigen::Quaterniond(b * std::cos(u3), a * std::sin(u2), a * std::cos(u2), b * std::sin(u3));
 }
@@ -236,8 +245,9 @@ struct placed_clump {
 
 /// Clumps of the given templates (chosen with equal probability), randomly oriented, with no
 /// member overlapping a member of another clump and every member inside the region.
-inline std::vector<placed_clump> random_clump_fill(const fill_region& region, const std::vector<clump_template>& shapes, std::size_t count,
-                                                   std::uint64_t seed, std::size_t attempts_per_clump = 5000) {
+inline std::vector<placed_clump> random_clump_fill(const fill_region& region, const std::vector<clump_template>& shapes,
+                                                   std::size_t count, std::uint64_t seed,
+                                                   std::size_t attempts_per_clump = 5000) {
   if (shapes.empty()) throw parameter_error("clump templates", 0.0, "at least one");
   double largest = 0.0, extent = 0.0;
   for (const auto& t : shapes) {
@@ -252,19 +262,24 @@ inline std::vector<placed_clump> random_clump_fill(const fill_region& region, co
   std::size_t failures = 0;
   while (out.size() < count) {
     random_stream& random = members.random();
-    const std::size_t shape = std::min(shapes.size() - 1, static_cast<std::size_t>(random.uniform() * static_cast<double>(shapes.size())));
+    const std::size_t shape =
+        std::min(shapes.size() - 1, static_cast<std::size_t>(random.uniform() * static_cast<double>(shapes.size())));
     const Eigen::Quaterniond q = random_orientation(random);
     vec3 x;
     bool ok = region.sample(random, extent, x);
     if (ok)
       for (const auto& m : shapes[shape].members)
-        if (!members.free_at(x + q * m.offset, m.radius)) { ok = false; break; }
+        if (!members.free_at(x + q * m.offset, m.radius)) {
+          ok = false;
+          break;
+        }
     if (ok) {
       for (const auto& m : shapes[shape].members) members.add(x + q * m.offset, m.radius);
       out.push_back({x, q, shape});
       failures = 0;
     } else if (++failures >= attempts_per_clump) {
-      throw parameter_error("clump count", static_cast<double>(count), "reachable by random placement: stopped at " + std::to_string(out.size()));
+      throw parameter_error("clump count", static_cast<double>(count),
+                            "reachable by random placement: stopped at " + std::to_string(out.size()));
     }
   }
   return out;
@@ -275,10 +290,12 @@ inline std::vector<placed_clump> random_clump_fill(const fill_region& region, co
 template <class Simulation>
 std::uint64_t settle(Simulation& sim, double energy_threshold, std::uint64_t max_steps, std::uint64_t every = 100) {
   check::positive("settle energy threshold", energy_threshold);
-  const std::uint64_t taken = sim.run(max_steps, [](const auto&) {}, every, [&](const auto& s) { return s.kinetic_energy() < energy_threshold; });
+  const std::uint64_t taken = sim.run(
+      max_steps, [](const auto&) {}, every, [&](const auto& s) { return s.kinetic_energy() < energy_threshold; });
   if (sim.kinetic_energy() >= energy_threshold)
     throw parameter_error("settle max_steps", static_cast<double>(max_steps),
-                          "enough steps for the kinetic energy to fall below " + detail::format_number(energy_threshold) + " J (it is " +
+                          "enough steps for the kinetic energy to fall below " +
+                              detail::format_number(energy_threshold) + " J (it is " +
                               detail::format_number(sim.kinetic_energy()) + " J after them)");
   return taken;
 }

@@ -28,14 +28,16 @@ struct growth_settings {
   int growth_steps = 200;           ///< radius increments from the placement to the full radii
   int max_sweeps = 600;             ///< relaxation sweeps per increment before it counts as jammed
   int max_backoffs = 8;             ///< jams (each backs off and halves the increment) before giving up
-  double margin = 0.005;            ///< the spheres grow to (1 + margin) x their radii, then shrink back: every pair ends apart
+  double margin = 0.005;  ///< the spheres grow to (1 + margin) x their radii, then shrink back: every pair ends apart
 
   void validate() const {
     if (!(placement_fraction > 0.0 && placement_fraction <= 0.3))
-      throw parameter_error("growth placement fraction", placement_fraction, "(0, 0.3] (random placement stalls above)");
+      throw parameter_error("growth placement fraction", placement_fraction,
+                            "(0, 0.3] (random placement stalls above)");
     if (growth_steps < 1 || growth_steps > 100000) throw parameter_error("growth steps", growth_steps, "[1, 1e5]");
     if (max_sweeps < 1 || max_sweeps > 1000000) throw parameter_error("growth max sweeps", max_sweeps, "[1, 1e6]");
-    if (max_backoffs < 0 || max_backoffs > 1000) throw parameter_error("growth max backoffs", max_backoffs, "[0, 1000]");
+    if (max_backoffs < 0 || max_backoffs > 1000)
+      throw parameter_error("growth max backoffs", max_backoffs, "[0, 1000]");
     if (!(margin > 0.0 && margin <= 0.05)) throw parameter_error("growth margin", margin, "(0, 0.05] of the radii");
   }
 };
@@ -99,13 +101,15 @@ class growth_grid {
     for (int i = std::max(0, c[0] - 1); i <= std::min(cells_[0] - 1, c[0] + 1); ++i)
       for (int j = std::max(0, c[1] - 1); j <= std::min(cells_[1] - 1, c[1] + 1); ++j)
         for (int k = std::max(0, c[2] - 1); k <= std::min(cells_[2] - 1, c[2] + 1); ++k)
-          for (int m = head_[index({i, j, k})]; m >= 0; m = next_[static_cast<std::size_t>(m)]) f(static_cast<std::size_t>(m));
+          for (int m = head_[index({i, j, k})]; m >= 0; m = next_[static_cast<std::size_t>(m)])
+            f(static_cast<std::size_t>(m));
   }
 
  private:
   [[nodiscard]] std::array<int, 3> cell_of(const vec3& x) const {
     std::array<int, 3> c{};
-    for (int d = 0; d < 3; ++d) c[d] = std::clamp(static_cast<int>(std::floor((x[d] - lower_[d]) / cell_)), 0, cells_[d] - 1);
+    for (int d = 0; d < 3; ++d)
+      c[d] = std::clamp(static_cast<int>(std::floor((x[d] - lower_[d]) / cell_)), 0, cells_[d] - 1);
     return c;
   }
   [[nodiscard]] std::size_t index(const std::array<int, 3>& c) const {
@@ -120,7 +124,8 @@ class growth_grid {
 }  // namespace detail
 
 /// Spheres of the given radii (placed in this order) grown to a dense packing inside the region.
-inline growth_result grow_packing(const fill_region& region, const std::vector<double>& radii, std::uint64_t seed, const growth_settings& s = {}) {
+inline growth_result grow_packing(const fill_region& region, const std::vector<double>& radii, std::uint64_t seed,
+                                  const growth_settings& s = {}) {
   region.validate();
   s.validate();
   if (radii.empty()) throw parameter_error("growth sphere count", 0.0, "at least one sphere");
@@ -132,7 +137,8 @@ inline growth_result grow_packing(const fill_region& region, const std::vector<d
     largest = std::max(largest, r);
   }
   const double fraction = volume / region.volume();
-  if (!(fraction < 0.7)) throw parameter_error("growth solid fraction", fraction, "(0, 0.7): no random packing of spheres is denser");
+  if (!(fraction < 0.7))
+    throw parameter_error("growth solid fraction", fraction, "(0, 0.7): no random packing of spheres is denser");
   const double start = std::min(1.0, std::cbrt(s.placement_fraction / fraction));
 
   // Loose placement at the scaled radii, in the given order (runs of equal radii fill together).
@@ -230,7 +236,8 @@ inline growth_result grow_packing(const fill_region& region, const std::vector<d
   for (std::size_t i = 0; i < out.spheres.size(); ++i)
     grid.around(out.spheres[i].position, [&](std::size_t j) {
       if (j <= i) return;
-      const double gap = (out.spheres[i].position - out.spheres[j].position).norm() - out.spheres[i].radius - out.spheres[j].radius;
+      const double gap =
+          (out.spheres[i].position - out.spheres[j].position).norm() - out.spheres[i].radius - out.spheres[j].radius;
       out.largest_overlap = std::max(out.largest_overlap, -gap);
     });
   out.solid_fraction = fraction;

@@ -23,7 +23,8 @@ class size_distribution {
   /// Radii with relative weights (by count).
   static size_distribution discrete(std::vector<double> radii, std::vector<double> weights) {
     if (radii.empty() || radii.size() != weights.size())
-      throw parameter_error("discrete size distribution", static_cast<double>(radii.size()), "radii and weights of the same, non-zero length");
+      throw parameter_error("discrete size distribution", static_cast<double>(radii.size()),
+                            "radii and weights of the same, non-zero length");
     for (double r : radii) check::positive("radius", r);
     for (double w : weights) check::non_negative("radius weight", w);
     const double total = std::accumulate(weights.begin(), weights.end(), 0.0);
@@ -65,7 +66,8 @@ class size_distribution {
         const auto it = std::upper_bound(cumulative_.begin(), cumulative_.end(), u);
         return radii_[std::min<std::size_t>(static_cast<std::size_t>(it - cumulative_.begin()), radii_.size() - 1)];
       }
-      case kind::uniform: return low_ + (high_ - low_) * u;
+      case kind::uniform:
+        return low_ + (high_ - low_) * u;
       case kind::normal: {
         const boost::math::normal_distribution<double> n(mean_, deviation_);
         const double a = boost::math::cdf(n, low_), b = boost::math::cdf(n, high_);

@@ -11,8 +11,7 @@ struct box_faces {
   bool x_low = true, x_high = true, y_low = true, y_high = true, z_low = true, z_high = true;
 };
 
-inline std::vector<plane> box_walls(const vec3& lower, const vec3& upper, material_id material,
-                                    box_faces faces = {}) {
+inline std::vector<plane> box_walls(const vec3& lower, const vec3& upper, material_id material, box_faces faces = {}) {
   for (int d = 0; d < 3; ++d)
     if (!(upper[d] > lower[d])) throw parameter_error("box upper - lower", upper[d] - lower[d], "(0, inf)");
   std::vector<plane> walls;

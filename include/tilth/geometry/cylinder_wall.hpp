@@ -17,16 +17,17 @@
 namespace tilth {
 
 struct cylinder_wall {
-  vec3 base = vec3::Zero();     ///< a point on the axis
-  vec3 axis = vec3::UnitZ();    ///< unit
-  double radius = 0.0;          ///< m
+  vec3 base = vec3::Zero();                                 ///< a point on the axis
+  vec3 axis = vec3::UnitZ();                                ///< unit
+  double radius = 0.0;                                      ///< m
   double length = std::numeric_limits<double>::infinity();  ///< along the axis from base
-  bool inside = true;           ///< spheres inside the cylinder (else outside)
+  bool inside = true;                                       ///< spheres inside the cylinder (else outside)
 
   void validate() const {
     check::finite("cylinder.base", base);
     check::finite("cylinder.axis", axis);
-    if (std::abs(axis.norm() - 1.0) > 1e-9) throw parameter_error("cylinder.axis length", axis.norm(), "1 (a unit vector)");
+    if (std::abs(axis.norm() - 1.0) > 1e-9)
+      throw parameter_error("cylinder.axis length", axis.norm(), "1 (a unit vector)");
     check::positive("cylinder.radius", radius);
     check::positive("cylinder.length", length);
   }
@@ -49,8 +50,9 @@ struct cylinder_wall {
   // The Surface concept (geometry/surface.hpp).
   /// Its bounding box; all infinite for an infinite length (the engine clips it to the domain).
   [[nodiscard]] std::pair<vec3, vec3> bounds() const {
-    if (std::isinf(length)) return {vec3::Constant(-std::numeric_limits<double>::infinity()),
-                                    vec3::Constant(std::numeric_limits<double>::infinity())};
+    if (std::isinf(length))
+      return {vec3::Constant(-std::numeric_limits<double>::infinity()),
+              vec3::Constant(std::numeric_limits<double>::infinity())};
     const vec3 end = base + length * axis, r = vec3::Constant(radius);
     return {base.cwiseMin(end) - r, base.cwiseMax(end) + r};
   }
@@ -58,7 +60,8 @@ struct cylinder_wall {
   void contacts(const vec3& centre, double reach, std::vector<mesh_contact>& out) const {
     double gap = 0.0;
     vec3 n;
-    if (distance(centre, gap, n) && gap < reach && gap > 0.0) out.push_back({centre - gap * n, n, gap, 0u, mesh_region::face});
+    if (distance(centre, gap, n) && gap < reach && gap > 0.0)
+      out.push_back({centre - gap * n, n, gap, 0u, mesh_region::face});
   }
   /// Turns the cylinder by `rotation` about `centre`, then shifts it.
   void transform(const Eigen::Matrix3d& rotation, const vec3& centre, const vec3& shift) {

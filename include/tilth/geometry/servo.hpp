@@ -22,7 +22,8 @@ struct servo_control {
   double integral_band = 0.5;      ///< integrate only while |e| < band x target
   double integral = 0.0;           ///< N s, state
 
-  static servo_control for_stiffness(double target_force, double bed_stiffness, double time_constant, double max_speed) {
+  static servo_control for_stiffness(double target_force, double bed_stiffness, double time_constant,
+                                     double max_speed) {
     check::positive("servo bed stiffness", bed_stiffness);
     check::positive("servo time constant", time_constant);
     servo_control s;
@@ -40,7 +41,8 @@ struct servo_control {
     check::non_negative("servo integral_gain", integral_gain);
     check::positive("servo max_speed", max_speed);
     check::non_negative("servo integral_band", integral_band);
-    if (!(proportional_gain > 0.0 || integral_gain > 0.0)) throw parameter_error("servo gains", 0.0, "a positive proportional or integral gain");
+    if (!(proportional_gain > 0.0 || integral_gain > 0.0))
+      throw parameter_error("servo gains", 0.0, "a positive proportional or integral gain");
   }
 
   /// The wall speed along its normal for this step.

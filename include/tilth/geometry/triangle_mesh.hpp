@@ -35,13 +35,15 @@ class triangle_mesh {
   using triangle = std::array<vec3, 3>;
 
   /// Builds the mesh from triangle corners; `weld` merges vertices closer than it (m).
-  static triangle_mesh from_triangles(const std::vector<triangle>& corners, double weld = 1e-9, const std::string& what = "mesh") {
+  static triangle_mesh from_triangles(const std::vector<triangle>& corners, double weld = 1e-9,
+                                      const std::string& what = "mesh") {
     if (corners.empty()) throw parameter_error(what + " triangles", 0.0, "at least one triangle");
     if (!(weld > 0.0)) throw parameter_error(what + " weld tolerance", weld, "(0, inf)");
     triangle_mesh m;
     std::map<std::array<long long, 3>, std::uint32_t> index;
     auto vertex_id = [&](const vec3& x) {
-      const std::array<long long, 3> key{std::llround(x.x() / weld), std::llround(x.y() / weld), std::llround(x.z() / weld)};
+      const std::array<long long, 3> key{std::llround(x.x() / weld), std::llround(x.y() / weld),
+                                         std::llround(x.z() / weld)};
       const auto it = index.find(key);
       if (it != index.end()) return it->second;
       const auto id = static_cast<std::uint32_t>(m.vertices_.size());
@@ -51,13 +53,16 @@ class triangle_mesh {
     };
     for (std::size_t t = 0; t < corners.size(); ++t) {
       for (const vec3& c : corners[t])
-        if (!c.allFinite()) throw parameter_error(what + " triangle " + std::to_string(t), "a non-finite vertex", "finite coordinates");
+        if (!c.allFinite())
+          throw parameter_error(what + " triangle " + std::to_string(t), "a non-finite vertex", "finite coordinates");
       const vec3 area2 = (corners[t][1] - corners[t][0]).cross(corners[t][2] - corners[t][0]);
       if (!(area2.norm() > weld * weld))
-        throw parameter_error(what + " triangle " + std::to_string(t), "degenerate (zero area)", "triangles with three distinct, non-collinear corners");
+        throw parameter_error(what + " triangle " + std::to_string(t), "degenerate (zero area)",
+                              "triangles with three distinct, non-collinear corners");
       std::array<std::uint32_t, 3> v{vertex_id(corners[t][0]), vertex_id(corners[t][1]), vertex_id(corners[t][2])};
       if (v[0] == v[1] || v[1] == v[2] || v[0] == v[2])
-        throw parameter_error(what + " triangle " + std::to_string(t), "two corners welded together", "corners further apart than the weld tolerance");
+        throw parameter_error(what + " triangle " + std::to_string(t), "two corners welded together",
+                              "corners further apart than the weld tolerance");
       m.triangles_.push_back(v);
     }
     m.build_topology(what);
@@ -67,7 +72,9 @@ class triangle_mesh {
   [[nodiscard]] const std::vector<vec3>& vertices() const noexcept { return vertices_; }
   [[nodiscard]] const std::vector<std::array<std::uint32_t, 3>>& triangles() const noexcept { return triangles_; }
   [[nodiscard]] std::size_t edge_count() const noexcept { return edges_.size(); }
-  [[nodiscard]] std::size_t feature_count() const noexcept { return triangles_.size() + edges_.size() + vertices_.size(); }
+  [[nodiscard]] std::size_t feature_count() const noexcept {
+    return triangles_.size() + edges_.size() + vertices_.size();
+  }
 
   /// Moves every vertex rigidly: x -> centre + R (x - centre) + shift.
   void transform(const Eigen::Matrix3d& rotation, const vec3& centre, const vec3& shift) {
@@ -92,7 +99,8 @@ class triangle_mesh {
       const auto& v = triangles_[t];
       const vec3 a = vertices_[v[0]], b = vertices_[v[1]], c = vertices_[v[2]];
       // Cheap reject on the bounding box of the triangle.
-      const vec3 lo = a.cwiseMin(b).cwiseMin(c) - vec3::Constant(reach), hi = a.cwiseMax(b).cwiseMax(c) + vec3::Constant(reach);
+      const vec3 lo = a.cwiseMin(b).cwiseMin(c) - vec3::Constant(reach),
+                 hi = a.cwiseMax(b).cwiseMax(c) + vec3::Constant(reach);
       if ((centre.array() < lo.array()).any() || (centre.array() > hi.array()).any()) continue;
       int corner = -1, edge = -1;
       const vec3 q = closest_point(centre, a, b, c, corner, edge);
@@ -127,13 +135,15 @@ class triangle_mesh {
         // A ghost if a triangle at this edge or vertex is closer (by more than round-off).
         const double closer = m.distance * (1.0 - 1e-12);
         for (const auto& [t, distance] : near_)
-          if (distance < closer && (m.region == mesh_region::edge ? edge_touches_face(m.feature, t) : vertex_touches_face(m.feature, t))) {
+          if (distance < closer &&
+              (m.region == mesh_region::edge ? edge_touches_face(m.feature, t) : vertex_touches_face(m.feature, t))) {
             keep = false;
             break;
           }
       }
       for (std::size_t k = first; k < out.size() && keep; ++k) {
-        if (out[k].feature == m.feature) keep = false;
+        if (out[k].feature == m.feature)
+          keep = false;
         else if ((out[k].point - m.point).squaredNorm() <= same_point_squared) {
           // The same point: keep the feature of the highest dimension (face, then edge).
           if (m.region < out[k].region) out[k] = m;
@@ -151,9 +161,11 @@ class triangle_mesh {
     triangle_edges_.resize(triangles_.size());
     for (std::size_t t = 0; t < triangles_.size(); ++t)
       for (int k = 0; k < 3; ++k) {
-        const std::uint32_t a = triangles_[t][static_cast<std::size_t>(k)], b = triangles_[t][static_cast<std::size_t>((k + 1) % 3)];
+        const std::uint32_t a = triangles_[t][static_cast<std::size_t>(k)],
+                            b = triangles_[t][static_cast<std::size_t>((k + 1) % 3)];
         if (++directed[{a, b}] > 1)
-          throw parameter_error(what + " triangle " + std::to_string(t), "inconsistent orientation with a neighbour (an edge used twice in the same direction)",
+          throw parameter_error(what + " triangle " + std::to_string(t),
+                                "inconsistent orientation with a neighbour (an edge used twice in the same direction)",
                                 "neighbouring triangles wound the same way");
         const auto key = std::minmax(a, b);
         auto it = edge_index.find({key.first, key.second});
@@ -163,7 +175,8 @@ class triangle_mesh {
           edge_triangles_.push_back({});
         }
         if (edge_triangles_[it->second].size() >= 2)
-          throw parameter_error(what + " edge " + std::to_string(it->second), "shared by more than two triangles", "a manifold mesh");
+          throw parameter_error(what + " edge " + std::to_string(it->second), "shared by more than two triangles",
+                                "a manifold mesh");
         edge_triangles_[it->second].push_back(static_cast<std::uint32_t>(t));
         triangle_edges_[t][static_cast<std::size_t>(k)] = it->second;
       }
@@ -187,19 +200,37 @@ class triangle_mesh {
     corner = edge = -1;
     const vec3 ab = b - a, ac = c - a, ap = p - a;
     const double d1 = ab.dot(ap), d2 = ac.dot(ap);
-    if (d1 <= 0.0 && d2 <= 0.0) { corner = 0; return a; }
+    if (d1 <= 0.0 && d2 <= 0.0) {
+      corner = 0;
+      return a;
+    }
     const vec3 bp = p - b;
     const double d3 = ab.dot(bp), d4 = ac.dot(bp);
-    if (d3 >= 0.0 && d4 <= d3) { corner = 1; return b; }
+    if (d3 >= 0.0 && d4 <= d3) {
+      corner = 1;
+      return b;
+    }
     const double vc = d1 * d4 - d3 * d2;
-    if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) { edge = 0; return a + (d1 / (d1 - d3)) * ab; }
+    if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) {
+      edge = 0;
+      return a + (d1 / (d1 - d3)) * ab;
+    }
     const vec3 cp = p - c;
     const double d5 = ab.dot(cp), d6 = ac.dot(cp);
-    if (d6 >= 0.0 && d5 <= d6) { corner = 2; return c; }
+    if (d6 >= 0.0 && d5 <= d6) {
+      corner = 2;
+      return c;
+    }
     const double vb = d5 * d2 - d1 * d6;
-    if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) { edge = 2; return a + (d2 / (d2 - d6)) * ac; }
+    if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) {
+      edge = 2;
+      return a + (d2 / (d2 - d6)) * ac;
+    }
     const double va = d3 * d6 - d5 * d4;
-    if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0) { edge = 1; return b + ((d4 - d3) / ((d4 - d3) + (d5 - d6))) * (c - b); }
+    if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0) {
+      edge = 1;
+      return b + ((d4 - d3) / ((d4 - d3) + (d5 - d6))) * (c - b);
+    }
     const double denom = 1.0 / (va + vb + vc);
     return a + ab * (vb * denom) + ac * (vc * denom);
   }
@@ -214,7 +245,8 @@ class triangle_mesh {
 };
 
 /// Two triangles spanning the rectangle centre +- half_u u +- half_v v (u, v orthonormal).
-inline triangle_mesh rectangle_mesh(const vec3& centre, const vec3& u, const vec3& v, double half_u, double half_v, int divisions = 1) {
+inline triangle_mesh rectangle_mesh(const vec3& centre, const vec3& u, const vec3& v, double half_u, double half_v,
+                                    int divisions = 1) {
   if (divisions < 1) throw parameter_error("rectangle divisions", divisions, "[1, 1000]");
   std::vector<triangle_mesh::triangle> t;
   const double du = 2.0 * half_u / divisions, dv = 2.0 * half_v / divisions;

@@ -10,10 +10,10 @@
 namespace tilth {
 
 struct wall_motion {
-  std::function<vec3(double)> velocity;        ///< m/s; empty: no translation
-  vec3 axis_point = vec3::Zero();              ///< m, moves with the translation
-  vec3 axis = vec3::UnitZ();                   ///< unit rotation axis
-  std::function<double(double)> angular_speed; ///< rad/s about `axis`; empty: no rotation
+  std::function<vec3(double)> velocity;         ///< m/s; empty: no translation
+  vec3 axis_point = vec3::Zero();               ///< m, moves with the translation
+  vec3 axis = vec3::UnitZ();                    ///< unit rotation axis
+  std::function<double(double)> angular_speed;  ///< rad/s about `axis`; empty: no rotation
 
   [[nodiscard]] bool moves() const { return static_cast<bool>(velocity) || static_cast<bool>(angular_speed); }
   [[nodiscard]] vec3 translation_at(double t) const { return velocity ? velocity(t) : vec3(vec3::Zero()); }

@@ -6,8 +6,7 @@ namespace tilth {
 
 /// Rayleigh time step T_R = pi R sqrt(rho/G) / (0.1631 nu + 0.8766) (EDEM, LIGGGHTS).
 inline double rayleigh_time_step(double radius, double density, double shear_modulus, double poisson_ratio) {
-  return 3.14159265358979323846 * radius * std::sqrt(density / shear_modulus) /
-         (0.1631 * poisson_ratio + 0.8766);
+  return 3.14159265358979323846 * radius * std::sqrt(density / shear_modulus) / (0.1631 * poisson_ratio + 0.8766);
 }
 
 /// Constant of the elastic Hertz contact time t = c (m*^2 / (R* E*^2 v))^{1/5}:
@@ -18,8 +17,8 @@ inline double hertz_contact_time_constant() {
 }
 
 /// Elastic Hertz contact duration at impact speed v (no damping; damping lengthens it).
-inline double hertz_contact_time(double effective_mass, double effective_radius,
-                                 double effective_youngs_modulus, double impact_speed) {
+inline double hertz_contact_time(double effective_mass, double effective_radius, double effective_youngs_modulus,
+                                 double impact_speed) {
   return hertz_contact_time_constant() *
          std::pow(effective_mass * effective_mass /
                       (effective_radius * effective_youngs_modulus * effective_youngs_modulus * impact_speed),

@@ -23,7 +23,9 @@ void write_file_atomically(const std::filesystem::path& path, Writer&& write) {
   }
   std::error_code error;
   std::filesystem::rename(temporary, path, error);
-  if (error) throw std::runtime_error("cannot rename '" + temporary.string() + "' to '" + path.string() + "': " + error.message());
+  if (error)
+    throw std::runtime_error("cannot rename '" + temporary.string() + "' to '" + path.string() +
+                             "': " + error.message());
 }
 
 }  // namespace tilth::io

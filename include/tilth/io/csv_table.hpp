@@ -36,12 +36,15 @@ class csv_table {
         t.header_ = cells;
         for (std::size_t c = 0; c < cells.size(); ++c)
           for (std::size_t d = 0; d < c; ++d)
-            if (cells[c] == cells[d]) throw csv_error(path + ": line " + std::to_string(line_number) + ": column '" + cells[c] + "' appears twice in the header");
+            if (cells[c] == cells[d])
+              throw csv_error(path + ": line " + std::to_string(line_number) + ": column '" + cells[c] +
+                              "' appears twice in the header");
         continue;
       }
       if (cells.size() != t.header_.size())
-        throw csv_error(path + ": row " + std::to_string(t.rows_.size() + 1) + " (line " + std::to_string(line_number) + ") has " +
-                        std::to_string(cells.size()) + " cells; the header has " + std::to_string(t.header_.size()));
+        throw csv_error(path + ": row " + std::to_string(t.rows_.size() + 1) + " (line " + std::to_string(line_number) +
+                        ") has " + std::to_string(cells.size()) + " cells; the header has " +
+                        std::to_string(t.header_.size()));
       t.rows_.push_back(std::move(cells));
       t.lines_.push_back(line_number);
     }
@@ -70,13 +73,14 @@ class csv_table {
     const std::string& s = text(row, column);
     char* end = nullptr;
     const double v = s.empty() ? 0.0 : std::strtod(s.c_str(), &end);
-    if (s.empty() || end != s.c_str() + s.size() || !std::isfinite(v)) fail(row, column, "'" + s + "' is not a finite number");
+    if (s.empty() || end != s.c_str() + s.size() || !std::isfinite(v))
+      fail(row, column, "'" + s + "' is not a finite number");
     return v;
   }
 
   [[noreturn]] void fail(std::size_t row, std::size_t column, const std::string& why) const {
-    throw csv_error(path_ + ": row " + std::to_string(row + 1) + " (line " + std::to_string(lines_.at(row)) + "), column '" +
-                    header_.at(column) + "': " + why);
+    throw csv_error(path_ + ": row " + std::to_string(row + 1) + " (line " + std::to_string(lines_.at(row)) +
+                    "), column '" + header_.at(column) + "': " + why);
   }
 
  private:

@@ -16,7 +16,8 @@
 namespace tilth::io {
 
 inline triangle_mesh read_stl(const std::string& path, double unit_scale = 1.0, double weld = 0.0) {
-  if (!(unit_scale > 0.0) || !std::isfinite(unit_scale)) throw parameter_error("STL unit scale", unit_scale, "(0, inf)");
+  if (!(unit_scale > 0.0) || !std::isfinite(unit_scale))
+    throw parameter_error("STL unit scale", unit_scale, "(0, inf)");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw parameter_error("STL file", "'" + path + "'", "a readable ASCII or binary STL file");
   const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -44,21 +45,26 @@ inline triangle_mesh read_stl(const std::string& path, double unit_scale = 1.0, 
     std::istringstream text(bytes);
     std::string word;
     if (!(text >> word) || word != "solid")
-      throw parameter_error("STL file", "'" + path + "'", "an ASCII STL (starting with 'solid') or a binary STL of 84 + 50 n bytes");
+      throw parameter_error("STL file", "'" + path + "'",
+                            "an ASCII STL (starting with 'solid') or a binary STL of 84 + 50 n bytes");
     std::vector<vec3> corners;
     while (text >> word) {
       if (word != "vertex") continue;
       std::string sx, sy, sz;
-      if (!(text >> sx >> sy >> sz)) throw parameter_error("STL file", "'" + path + "'", "three coordinates after every 'vertex'");
+      if (!(text >> sx >> sy >> sz))
+        throw parameter_error("STL file", "'" + path + "'", "three coordinates after every 'vertex'");
       try {
         corners.push_back(unit_scale * vec3(std::stod(sx), std::stod(sy), std::stod(sz)));
       } catch (const std::exception&) {
-        throw parameter_error("STL file " + path + " vertex " + std::to_string(corners.size()), "'" + sx + " " + sy + " " + sz + "'", "numbers");
+        throw parameter_error("STL file " + path + " vertex " + std::to_string(corners.size()),
+                              "'" + sx + " " + sy + " " + sz + "'", "numbers");
       }
     }
     if (corners.empty() || corners.size() % 3 != 0)
-      throw parameter_error("STL file " + path, std::to_string(corners.size()) + " vertices", "a positive multiple of 3 (whole triangles)");
-    for (std::size_t k = 0; k < corners.size(); k += 3) triangles.push_back({corners[k], corners[k + 1], corners[k + 2]});
+      throw parameter_error("STL file " + path, std::to_string(corners.size()) + " vertices",
+                            "a positive multiple of 3 (whole triangles)");
+    for (std::size_t k = 0; k < corners.size(); k += 3)
+      triangles.push_back({corners[k], corners[k + 1], corners[k + 2]});
   }
   if (triangles.empty()) throw parameter_error("STL file " + path, "no triangles", "at least one triangle");
   double size = 0.0;

@@ -21,7 +21,8 @@ inline void write_vtk_particles(const std::filesystem::path& path, const particl
     for (double r : p.radius) out << r << '\n';
     out << "</DataArray>\n<DataArray type=\"Float64\" Name=\"velocity\" NumberOfComponents=\"3\" format=\"ascii\">\n";
     for (const vec3& v : p.velocity) out << v.x() << ' ' << v.y() << ' ' << v.z() << '\n';
-    out << "</DataArray>\n<DataArray type=\"Float64\" Name=\"angular_velocity\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+    out << "</DataArray>\n<DataArray type=\"Float64\" Name=\"angular_velocity\" NumberOfComponents=\"3\" "
+           "format=\"ascii\">\n";
     for (const vec3& w : p.angular_velocity) out << w.x() << ' ' << w.y() << ' ' << w.z() << '\n';
     out << "</DataArray>\n<DataArray type=\"Int32\" Name=\"material\" format=\"ascii\">\n";
     for (auto m : p.material) out << m << '\n';

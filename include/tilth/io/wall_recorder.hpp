@@ -23,8 +23,10 @@ class wall_recorder {
 
   template <class Simulation>
   void operator()(const Simulation& sim) {
-    for (std::size_t w = 0; w < sim.walls().size(); ++w) samples_.push_back({sim.time(), w, false, sim.wall_force(w), sim.wall_torque(w)});
-    for (std::size_t s = 0; s < sim.surface_count(); ++s) samples_.push_back({sim.time(), s, true, sim.surface_force(s), sim.surface_torque(s)});
+    for (std::size_t w = 0; w < sim.walls().size(); ++w)
+      samples_.push_back({sim.time(), w, false, sim.wall_force(w), sim.wall_torque(w)});
+    for (std::size_t s = 0; s < sim.surface_count(); ++s)
+      samples_.push_back({sim.time(), s, true, sim.surface_force(s), sim.surface_torque(s)});
   }
 
   [[nodiscard]] const std::vector<sample>& samples() const noexcept { return samples_; }
@@ -34,8 +36,9 @@ class wall_recorder {
       out << "time_s,wall,kind,force_x_N,force_y_N,force_z_N,torque_x_Nm,torque_y_Nm,torque_z_Nm\n";
       out.precision(10);
       for (const sample& s : samples_)
-        out << s.time << ',' << s.wall << ',' << (s.surface ? "surface" : "plane") << ',' << s.force.x() << ',' << s.force.y() << ','
-            << s.force.z() << ',' << s.torque.x() << ',' << s.torque.y() << ',' << s.torque.z() << '\n';
+        out << s.time << ',' << s.wall << ',' << (s.surface ? "surface" : "plane") << ',' << s.force.x() << ','
+            << s.force.y() << ',' << s.force.z() << ',' << s.torque.x() << ',' << s.torque.y() << ',' << s.torque.z()
+            << '\n';
     });
   }
 

@@ -81,11 +81,10 @@ class material_table {
     if (ma.rigid() && mb.rigid())
       throw parameter_error("material pair", ma.name + "-" + mb.name, "at most one rigid material");
     const interaction& o = overrides_[a * size() + b];
-    pair_parameters p = make_pair_parameters(1.0 / (normal_compliance(ma) + normal_compliance(mb)),
-                                             1.0 / (shear_compliance(ma) + shear_compliance(mb)),
-                                             o.restitution.value_or(*default_.restitution),
-                                             o.static_friction.value_or(*default_.static_friction),
-                                             o.rolling_friction.value_or(*default_.rolling_friction));
+    pair_parameters p = make_pair_parameters(
+        1.0 / (normal_compliance(ma) + normal_compliance(mb)), 1.0 / (shear_compliance(ma) + shear_compliance(mb)),
+        o.restitution.value_or(*default_.restitution), o.static_friction.value_or(*default_.static_friction),
+        o.rolling_friction.value_or(*default_.rolling_friction));
     p.surface_energy = o.surface_energy.value_or(*default_.surface_energy);
     p.rolling_damping_ratio = o.rolling_damping_ratio.value_or(*default_.rolling_damping_ratio);
     return p;

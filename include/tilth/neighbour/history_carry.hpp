@@ -24,8 +24,8 @@ void merge_carry(const std::uint32_t* old_keys, std::size_t old_count, const His
 
 /// Pair lists: rows keyed by particle index, each sorted by partner.
 template <class History>
-void carry_history(const pair_list& old_list, const std::vector<History>& old_history,
-                   const pair_list& new_list, std::vector<History>& new_history) {
+void carry_history(const pair_list& old_list, const std::vector<History>& old_history, const pair_list& new_list,
+                   std::vector<History>& new_history) {
   new_history.assign(new_list.size(), History{});
   if (old_history.size() != old_list.size()) return;
   const std::size_t rows = std::min(old_list.rows(), new_list.rows());

@@ -87,7 +87,8 @@ class linked_cell : public rebuild_every_step<linked_cell> {
         const vec3& xi = p.position[i];
         for (std::int64_t z = std::max<std::int64_t>(0, c[2] - reach); z <= std::min(dims[2] - 1, c[2] + reach); ++z)
           for (std::int64_t y = std::max<std::int64_t>(0, c[1] - reach); y <= std::min(dims[1] - 1, c[1] + reach); ++y)
-            for (std::int64_t x = std::max<std::int64_t>(0, c[0] - reach); x <= std::min(dims[0] - 1, c[0] + reach); ++x) {
+            for (std::int64_t x = std::max<std::int64_t>(0, c[0] - reach); x <= std::min(dims[0] - 1, c[0] + reach);
+                 ++x) {
               const std::int64_t cell = (z * dims[1] + y) * dims[0] + x;
               for (std::uint32_t s = cell_start[cell]; s < cell_start[cell + 1]; ++s) {
                 const std::uint32_t j = sorted[s];

@@ -29,9 +29,7 @@ class rebuild_every_step {
     Finder::find_pairs(p, margin, current_);
     return true;
   }
-  bool update(const particle_store& p, double margin, double /*max_displacement_squared*/) {
-    return update(p, margin);
-  }
+  bool update(const particle_store& p, double margin, double /*max_displacement_squared*/) { return update(p, margin); }
   [[nodiscard]] const vec3* reference_positions() const noexcept { return nullptr; }
   [[nodiscard]] bool needs_rebuild(const particle_store&, double) const noexcept { return true; }
   [[nodiscard]] double skin() const noexcept { return 0.0; }

@@ -75,10 +75,20 @@ inline std::vector<bond_pull_point> pull_bonded_pair(double radius, const bond_p
   bonds.form_now(rig);
   if (bonds.intact_count() != 1) throw parameter_error("bond", "not formed", "spheres within the contact radii");
   switch (load) {
-    case bond_load::tension: p.velocity[0] = vec3(0, 0, rate); break;
-    case bond_load::shear: p.velocity[0] = vec3(rate, 0, 0); break;
-    case bond_load::twist: p.angular_velocity[0] = vec3(0, 0, 0.5 * rate); p.angular_velocity[1] = vec3(0, 0, -0.5 * rate); break;
-    case bond_load::bending: p.angular_velocity[0] = vec3(0, 0.5 * rate, 0); p.angular_velocity[1] = vec3(0, -0.5 * rate, 0); break;
+    case bond_load::tension:
+      p.velocity[0] = vec3(0, 0, rate);
+      break;
+    case bond_load::shear:
+      p.velocity[0] = vec3(rate, 0, 0);
+      break;
+    case bond_load::twist:
+      p.angular_velocity[0] = vec3(0, 0, 0.5 * rate);
+      p.angular_velocity[1] = vec3(0, 0, -0.5 * rate);
+      break;
+    case bond_load::bending:
+      p.angular_velocity[0] = vec3(0, 0.5 * rate, 0);
+      p.angular_velocity[1] = vec3(0, -0.5 * rate, 0);
+      break;
   }
   std::vector<bond_pull_point> out;
   for (std::uint64_t s = 1; s <= max_steps; ++s) {
@@ -87,10 +97,18 @@ inline std::vector<bond_pull_point> pull_bonded_pair(double radius, const bond_p
     const bool intact = bonds.intact_count() == 1;
     double resisting = 0.0;
     switch (load) {
-      case bond_load::tension: resisting = -p.force[0].z(); break;
-      case bond_load::shear: resisting = -p.force[0].x(); break;
-      case bond_load::twist: resisting = -p.torque[0].z(); break;
-      case bond_load::bending: resisting = -p.torque[0].y(); break;
+      case bond_load::tension:
+        resisting = -p.force[0].z();
+        break;
+      case bond_load::shear:
+        resisting = -p.force[0].x();
+        break;
+      case bond_load::twist:
+        resisting = -p.torque[0].z();
+        break;
+      case bond_load::bending:
+        resisting = -p.torque[0].y();
+        break;
     }
     out.push_back({moved, resisting, intact});
     if (!intact) break;

@@ -19,22 +19,22 @@
 namespace tilth {
 
 struct contact_curve_setup {
-  bool wall = false;           ///< sphere against a rigid wall instead of a second sphere
-  double radius = 0.0;         ///< m
-  double radius2 = 0.0;        ///< m; 0: the first radius
-  double youngs_modulus = 0.0; ///< Pa, both bodies (the wall is rigid)
+  bool wall = false;            ///< sphere against a rigid wall instead of a second sphere
+  double radius = 0.0;          ///< m
+  double radius2 = 0.0;         ///< m; 0: the first radius
+  double youngs_modulus = 0.0;  ///< Pa, both bodies (the wall is rigid)
   double poisson_ratio = 0.3;
-  double surface_energy = 0.0; ///< J/m^2 (EDEM gamma)
-  double max_overlap = 0.0;    ///< m; the turning point of the approach
-  double start_gap = 0.0;      ///< m; 0: 1.5 x the law's reach, at least 0.2 max_overlap
-  int points = 200;            ///< per phase
+  double surface_energy = 0.0;  ///< J/m^2 (EDEM gamma)
+  double max_overlap = 0.0;     ///< m; the turning point of the approach
+  double start_gap = 0.0;       ///< m; 0: 1.5 x the law's reach, at least 0.2 max_overlap
+  int points = 200;             ///< per phase
 };
 
 struct contact_curve_point {
-  double separation;  ///< surface gap, -overlap (m)
-  double overlap;     ///< m
+  double separation;    ///< surface gap, -overlap (m)
+  double overlap;       ///< m
   double normal_force;  ///< N, positive repulsive
-  bool approach;      ///< phase
+  bool approach;        ///< phase
 };
 
 template <class NormalLaw>
@@ -49,7 +49,8 @@ std::vector<contact_curve_point> contact_curve(const contact_curve_setup& s, con
   if (s.points < 2 || s.points > 10000000) throw parameter_error("points", s.points, "[2, 1e7]");
 
   material_table materials;
-  const material_id m = materials.add(material::from_youngs_modulus("sphere", 1000.0, s.youngs_modulus, s.poisson_ratio));
+  const material_id m =
+      materials.add(material::from_youngs_modulus("sphere", 1000.0, s.youngs_modulus, s.poisson_ratio));
   const material_id w = materials.add(material::rigid_wall("wall"));
   materials.set_default_interaction(1.0, 0.0, 0.0);
   materials.set_default_cohesion(s.surface_energy);
@@ -68,7 +69,7 @@ std::vector<contact_curve_point> contact_curve(const contact_curve_setup& s, con
     const double distance = (s.wall ? r1 : r1 + r2) - overlap;
     contact_kinematics k = s.wall ? make_wall_kinematics(p, 0, vec3::UnitZ(), overlap, vec3::Zero(), 1.0)
                                   : make_pair_kinematics(p, 0, 1, vec3(0.0, 0.0, distance), distance, 1.0);
-    k.overlap = overlap;  // exact, not through the distance
+    k.overlap = overlap;                                            // exact, not through the distance
     if (overlap < -reach) history = typename NormalLaw::history{};  // out of reach: the engine forgets
     const double force = overlap < -reach ? 0.0 : law(k, pp, history).force;
     out.push_back({-overlap, overlap, force, approach});

@@ -19,9 +19,9 @@ namespace tilth {
 struct lattice_benchmark_setup {
   enum class kind { settle, dense };
   kind benchmark = kind::settle;
-  int n = 20;                          ///< spheres per lattice edge
-  double time_step = 1e-6;             ///< s
-  double velocity_amplitude = 0.05;    ///< m/s
+  int n = 20;                        ///< spheres per lattice edge
+  double time_step = 1e-6;           ///< s
+  double velocity_amplitude = 0.05;  ///< m/s
   std::uint64_t seed = 15485863;
   int threads = 1;
   /// tilth's defaults (EDEM type A rolling, Coulomb cap on the elastic normal force), or the

@@ -26,11 +26,11 @@ struct impact_setup {
   target_kind target = target_kind::sphere;
   double radius = 0.0, density = 0.0, youngs_modulus = 0.0, poisson_ratio = 0.0;
   std::optional<double> radius2, density2, youngs_modulus2, poisson_ratio2;  ///< default: sphere 1's
-  std::optional<double> wall_youngs_modulus;  ///< omitted: a rigid wall
+  std::optional<double> wall_youngs_modulus;                                 ///< omitted: a rigid wall
   double wall_poisson_ratio = 0.3;
-  double speed = 0.0;          ///< m/s
-  double angle_deg = 0.0;      ///< incidence angle from the normal, [0, 90)
-  double spin = 0.0;           ///< rad/s about t x n
+  double speed = 0.0;      ///< m/s
+  double angle_deg = 0.0;  ///< incidence angle from the normal, [0, 90)
+  double spin = 0.0;       ///< rad/s about t x n
   double restitution = 1.0;
   double friction = 0.0;
   double rolling_friction = 0.0;
@@ -38,13 +38,13 @@ struct impact_setup {
 };
 
 struct impact_result {
-  double contact_duration = 0.0;     ///< s, first touch to separation (interpolated between steps)
-  double max_normal_force = 0.0;     ///< N
-  double max_overlap = 0.0;          ///< m
-  double normal_restitution = 0.0;   ///< -(relative normal velocity after)/(before)
+  double contact_duration = 0.0;                 ///< s, first touch to separation (interpolated between steps)
+  double max_normal_force = 0.0;                 ///< N
+  double max_overlap = 0.0;                      ///< m
+  double normal_restitution = 0.0;               ///< -(relative normal velocity after)/(before)
   std::optional<double> tangential_restitution;  ///< sphere 1 centre, after/before; none head-on
-  double rebound_angle_deg = 0.0;    ///< sphere 1 centre velocity after impact, from the normal
-  double angular_velocity_after = 0.0;  ///< sphere 1, rad/s about t x n
+  double rebound_angle_deg = 0.0;                ///< sphere 1 centre velocity after impact, from the normal
+  double angular_velocity_after = 0.0;           ///< sphere 1, rad/s about t x n
   double time_step = 0.0;
   std::uint64_t steps = 0;
 };
@@ -60,13 +60,15 @@ inline impact_result run_impact(const impact_setup& in) {
   const bool wall = in.target == impact_setup::target_kind::wall;
 
   material_table materials;
-  const material_id m1 = materials.add(material::from_youngs_modulus("sphere1", in.density, in.youngs_modulus, in.poisson_ratio));
-  const material_id m2 = materials.add(material::from_youngs_modulus(
-      "sphere2", in.density2.value_or(in.density), in.youngs_modulus2.value_or(in.youngs_modulus),
-      in.poisson_ratio2.value_or(in.poisson_ratio)));
-  const material_id mw = materials.add(
-      in.wall_youngs_modulus ? material::from_youngs_modulus("wall", 1.0, *in.wall_youngs_modulus, in.wall_poisson_ratio)
-                             : material::rigid_wall("wall"));
+  const material_id m1 =
+      materials.add(material::from_youngs_modulus("sphere1", in.density, in.youngs_modulus, in.poisson_ratio));
+  const material_id m2 = materials.add(material::from_youngs_modulus("sphere2", in.density2.value_or(in.density),
+                                                                     in.youngs_modulus2.value_or(in.youngs_modulus),
+                                                                     in.poisson_ratio2.value_or(in.poisson_ratio)));
+  const material_id mw =
+      materials.add(in.wall_youngs_modulus
+                        ? material::from_youngs_modulus("wall", 1.0, *in.wall_youngs_modulus, in.wall_poisson_ratio)
+                        : material::rigid_wall("wall"));
   materials.set_default_interaction(in.restitution, in.friction, in.rolling_friction);
   const double r1 = in.radius;
   const double r2 = wall ? 0.0 : check::positive("radius2", in.radius2.value_or(in.radius));
@@ -99,8 +101,10 @@ inline impact_result run_impact(const impact_setup& in) {
   using law = hertz_mindlin;
   simulation<law, no_bonds, velocity_verlet, brute_force> sim(materials, settings);
   sim.add_sphere({touch_position - approach_time * velocity, r1, m1, velocity, in.spin * spin_axis});
-  if (wall) sim.add_wall(plane::through(vec3::Zero(), vec3::UnitZ(), mw));
-  else sim.add_sphere({vec3::Zero(), r2, m2, vec3::Zero(), vec3::Zero()});
+  if (wall)
+    sim.add_wall(plane::through(vec3::Zero(), vec3::UnitZ(), mw));
+  else
+    sim.add_sphere({vec3::Zero(), r2, m2, vec3::Zero(), vec3::Zero()});
 
   const auto overlap = [&](const auto& s) {
     const auto& p = s.particles();

@@ -44,16 +44,16 @@ struct straw_compression_setup {
   straw_geometry geometry;
   straw_bond_parameters bonds;
   straw_material_parameters materials;
-  double plate_speed = 0.05;         ///< m/s (scaled; the study: 2 mm/min)
-  double max_displacement = 3e-3;    ///< m
-  double time_step = 0.0;            ///< s; 0: automatic
-  double steps_per_bond_period = 40; ///< automatic step: the stiffest bond's period over this
+  double plate_speed = 0.05;              ///< m/s (scaled; the study: 2 mm/min)
+  double max_displacement = 3e-3;         ///< m
+  double time_step = 0.0;                 ///< s; 0: automatic
+  double steps_per_bond_period = 40;      ///< automatic step: the stiffest bond's period over this
   double min_steps_per_bond_period = 40;  ///< coarser steps are refused: convergence was shown at this resolution
   bool allow_unconverged_step = false;    ///< run a coarser step anyway (smoke tests, convergence studies)
-  double smoothing = 0.05e-3;        ///< m of displacement for the moving average
-  double peak_drop = 0.01;           ///< relative drop after a peak that makes it the critical load
-  double min_peak = 5.0;             ///< N; smaller peaks are contact noise, not yield
-  double bond_damping_ratio = 0.0;   ///< bond dashpots (EDEM has none; for studies of their effect)
+  double smoothing = 0.05e-3;             ///< m of displacement for the moving average
+  double peak_drop = 0.01;                ///< relative drop after a peak that makes it the critical load
+  double min_peak = 5.0;                  ///< N; smaller peaks are contact noise, not yield
+  double bond_damping_ratio = 0.0;        ///< bond dashpots (EDEM has none; for studies of their effect)
   /// Type A rolling friction integrated implicitly (contact/rolling/constant_torque.hpp): the
   /// converged form for a quasi-static test; false gives EDEM's explicit torque, which chatters
   /// and makes the critical load depend on the time step.
@@ -63,9 +63,10 @@ struct straw_compression_setup {
   /// twisting stiffness is its resistance to rolling (docs/straw-model.md); the plates keep theirs.
   bool rolling_friction_between_straw_spheres = false;
   bool rolling_friction_limiter = false;  ///< the explicit torque's anti-reversal limiter (a study option)
-  double rolling_limiter_contacts = 12.0; ///< the limiter's n: contacts whose limited torques together may not reverse a spin
-  bool stop_after_yield = false;     ///< end the run once the critical load is found (the peak_drop seen)
-  int samples = 600;                 ///< points of the force-displacement curve
+  double rolling_limiter_contacts =
+      12.0;                       ///< the limiter's n: contacts whose limited torques together may not reverse a spin
+  bool stop_after_yield = false;  ///< end the run once the critical load is found (the peak_drop seen)
+  int samples = 600;              ///< points of the force-displacement curve
   int threads = 1;
   std::function<void(double fraction)> progress;  ///< called at every sample, if set
 
@@ -98,9 +99,9 @@ struct straw_compression_result {
   std::vector<straw_compression_point> curve;
   double critical_load = 0.0, critical_displacement = 0.0;
   straw_bond_counts bonds_before{}, bonds_after{};
-  straw_bond_counts broken_at_critical{};                ///< bonds broken up to the critical displacement
-  std::vector<bond_break_event> breaks;                  ///< every break, in time order
-  double bond_period = 0.0;                              ///< s, the stiffest bond's natural period
+  straw_bond_counts broken_at_critical{};  ///< bonds broken up to the critical displacement
+  std::vector<bond_break_event> breaks;    ///< every break, in time order
+  double bond_period = 0.0;                ///< s, the stiffest bond's natural period
   bool yielded = false;  ///< the curve dropped by peak_drop after the critical load (else: its maximum)
   std::size_t skin = 0, pulp_large = 0, pulp_small = 0;
   double pulp_solid_fraction = 0.0, height = 0.0;
@@ -113,7 +114,8 @@ struct straw_compression_result {
   /// Bonds per sphere (each bond counted at both ends), at formation.
   [[nodiscard]] double bonds_per_sphere() const {
     const std::size_t n = skin + pulp_large + pulp_small;
-    return n ? 2.0 * static_cast<double>(bonds_before[0] + bonds_before[1] + bonds_before[2]) / static_cast<double>(n) : 0.0;
+    return n ? 2.0 * static_cast<double>(bonds_before[0] + bonds_before[1] + bonds_before[2]) / static_cast<double>(n)
+             : 0.0;
   }
   [[nodiscard]] straw_bond_counts broken_at_end() const {
     return {bonds_before[0] - bonds_after[0], bonds_before[1] - bonds_after[1], bonds_before[2] - bonds_after[2]};
@@ -126,14 +128,15 @@ struct critical_point {
 };
 
 /// The critical load of a curve by the rule in the header.
-inline critical_point critical_load(const std::vector<straw_compression_point>& curve, double smoothing, double peak_drop,
-                                    double min_peak = 5.0) {
+inline critical_point critical_load(const std::vector<straw_compression_point>& curve, double smoothing,
+                                    double peak_drop, double min_peak = 5.0) {
   if (curve.empty()) return {};
   std::vector<double> smooth(curve.size());
   std::size_t lo = 0, hi = 0;
   double sum = 0.0;
   for (std::size_t k = 0; k < curve.size(); ++k) {  // centred window of +-smoothing/2
-    while (hi < curve.size() && curve[hi].displacement <= curve[k].displacement + 0.5 * smoothing) sum += curve[hi++].force;
+    while (hi < curve.size() && curve[hi].displacement <= curve[k].displacement + 0.5 * smoothing)
+      sum += curve[hi++].force;
     while (curve[lo].displacement < curve[k].displacement - 0.5 * smoothing) sum -= curve[lo++].force;
     smooth[k] = sum / static_cast<double>(hi - lo);
   }
@@ -160,7 +163,8 @@ inline straw_compression_result run_straw_compression(const straw_compression_se
   out.height = layout.height;
   straw_material_parameters material_values = s.materials;
   if (!s.rolling_friction_between_straw_spheres)
-    for (auto* pair : {&material_values.skin_skin, &material_values.skin_pulp, &material_values.pulp_pulp}) pair->rolling_friction = 0.0;
+    for (auto* pair : {&material_values.skin_skin, &material_values.skin_pulp, &material_values.pulp_pulp})
+      pair->rolling_friction = 0.0;
   straw_materials m = make_straw_materials(material_values);
   bond_table table = make_straw_bonds(m, s.bonds);
   if (s.bond_damping_ratio > 0.0)
@@ -180,17 +184,19 @@ inline straw_compression_result run_straw_compression(const straw_compression_se
     dry.min_steps_per_period = dry.warn_steps_per_period = 1e-300;
     parallel_bonds probe(table, dry);
     bond_rig rig(1.0);
-    for (const auto& x : layout.spheres) rig.particles().add_sphere({x.position, x.radius, material_of(x)}, m.table[material_of(x)].density);
+    for (const auto& x : layout.spheres)
+      rig.particles().add_sphere({x.position, x.radius, material_of(x)}, m.table[material_of(x)].density);
     probe.form_now(rig);
     double shortest = std::numeric_limits<double>::infinity();
     for (const bond& b : probe.bonds()) shortest = std::min(shortest, probe.bond_period(rig.particles(), b));
     out.bond_period = shortest;
     if (dt == 0.0) dt = shortest / s.steps_per_bond_period;
     if (dt > shortest / s.min_steps_per_bond_period * (1.0 + 1e-12) && !s.allow_unconverged_step)
-      throw parameter_error("time step", dt,
-                            "(0, " + detail::format_number(shortest / s.min_steps_per_bond_period) + "] s: the stiffest bond's period " +
-                                detail::format_number(shortest) + " s / " + detail::format_number(s.min_steps_per_bond_period) +
-                                ", the resolution at which the critical load was shown converged (allow_unconverged_step to run anyway)");
+      throw parameter_error(
+          "time step", dt,
+          "(0, " + detail::format_number(shortest / s.min_steps_per_bond_period) + "] s: the stiffest bond's period " +
+              detail::format_number(shortest) + " s / " + detail::format_number(s.min_steps_per_bond_period) +
+              ", the resolution at which the critical load was shown converged (allow_unconverged_step to run anyway)");
   }
   simulation_settings settings;
   settings.gravity = vec3(0, 0, -9.81);
@@ -203,17 +209,20 @@ inline straw_compression_result run_straw_compression(const straw_compression_se
     // Contact limit: probe with a tiny step, then take the smaller.
     settings.time_step = 1e-12;
     simulation<hertz_mindlin> probe(m.table, settings, {}, verlet_list<linked_cell>(0.0));
-    for (const auto& x : layout.spheres) probe.add_sphere({x.position, x.radius, material_of(x), vec3(0, 0, -s.plate_speed)});
+    for (const auto& x : layout.spheres)
+      probe.add_sphere({x.position, x.radius, material_of(x), vec3(0, 0, -s.plate_speed)});
     probe.add_wall(plane::through(vec3::Zero(), vec3::UnitZ(), m.steel));
     settings.time_step = dt = std::min(dt, probe.stable_time_step());
   }
   out.time_step = dt;
   using sim_type = simulation<hertz_mindlin, parallel_bonds, velocity_verlet, verlet_list<linked_cell>>;
   constant_torque rolling;
-  rolling.integration = s.implicit_rolling_friction ? constant_torque::scheme::implicit : constant_torque::scheme::explicit_torque;
+  rolling.integration =
+      s.implicit_rolling_friction ? constant_torque::scheme::implicit : constant_torque::scheme::explicit_torque;
   rolling.anti_reversal_limiter = s.rolling_friction_limiter;
   rolling.limiter_contacts = s.rolling_limiter_contacts;
-  sim_type sim(m.table, settings, hertz_mindlin(hertz{}, mindlin{}, rolling), verlet_list<linked_cell>(0.1 * s.geometry.pulp_small_radius), parallel_bonds(table, bs));
+  sim_type sim(m.table, settings, hertz_mindlin(hertz{}, mindlin{}, rolling),
+               verlet_list<linked_cell>(0.1 * s.geometry.pulp_small_radius), parallel_bonds(table, bs));
   for (const auto& x : layout.spheres) sim.add_sphere({x.position, x.radius, material_of(x)});
   sim.add_wall(plane::through(vec3::Zero(), vec3::UnitZ(), m.steel));
   const std::size_t top = sim.add_wall(plane::through(vec3(0, 0, layout.height), -vec3::UnitZ(), m.steel));
@@ -233,7 +242,10 @@ inline straw_compression_result run_straw_compression(const straw_compression_se
         out.curve.push_back({s.plate_speed * t.time(), t.wall_force(top).z(), t.bonds().intact_count()});
         if (s.progress) s.progress(static_cast<double>(t.step_count()) / static_cast<double>(total_steps));
       },
-      every, [&](const auto&) { return s.stop_after_yield && critical_load(out.curve, s.smoothing, s.peak_drop, s.min_peak).yielded; });
+      every,
+      [&](const auto&) {
+        return s.stop_after_yield && critical_load(out.curve, s.smoothing, s.peak_drop, s.min_peak).yielded;
+      });
   out.steps = sim.step_count();
   for (int f = 0; f < 3; ++f) out.bonds_after[static_cast<std::size_t>(f)] = sim.bonds().intact_count(f);
   const critical_point c = critical_load(out.curve, s.smoothing, s.peak_drop, s.min_peak);
@@ -242,7 +254,8 @@ inline straw_compression_result run_straw_compression(const straw_compression_se
   out.yielded = c.yielded;
   out.breaks = sim.bonds().break_events();
   for (const bond_break_event& e : out.breaks)
-    if (s.plate_speed * e.time <= out.critical_displacement) ++out.broken_at_critical[static_cast<std::size_t>(e.family)];
+    if (s.plate_speed * e.time <= out.critical_displacement)
+      ++out.broken_at_critical[static_cast<std::size_t>(e.family)];
   out.final_state = sim.particles();
   out.final_bonds = sim.bonds().bonds();
   out.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
@@ -252,7 +265,8 @@ inline straw_compression_result run_straw_compression(const straw_compression_se
 /// Runs independent compression tests on `jobs` threads (one simulation per thread); results
 /// in the order given; `progress`, if set, gets the mean fraction done over all of them. The
 /// first error is rethrown once every thread has stopped.
-inline std::vector<straw_compression_result> run_straw_compressions(const std::vector<straw_compression_setup>& given, int jobs,
+inline std::vector<straw_compression_result> run_straw_compressions(const std::vector<straw_compression_setup>& given,
+                                                                    int jobs,
                                                                     const std::function<void(double)>& progress = {}) {
   std::vector<straw_compression_setup> setups = given;
   std::vector<straw_compression_result> out(setups.size());

@@ -44,16 +44,16 @@
 namespace tilth {
 
 struct straw_geometry {
-  double outer_diameter = 15e-3;     ///< m
-  double length = 30e-3;             ///< m
-  double skin_radius = 0.75e-3;      ///< m
-  double skin_spacing = 1.0;         ///< centre distance of skin neighbours / skin diameter (< 1: overlapping, pre-stressed)
-  bool staggered_rings = false;      ///< true: rings offset by half a sphere (hexagonal shell); false: aligned columns
-  double pulp_large_radius = 1.0e-3; ///< m
-  double pulp_small_radius = 0.5e-3; ///< m
-  double pulp_solid_fraction = 0.55; ///< pulp sphere volume / pulp cylinder volume
-  double pulp_large_share = 0.6;     ///< share of the pulp's solid volume in large spheres
-  double pulp_gap = 0.01;            ///< least gap between pulp neighbours at formation, x their radii (the growth margin)
+  double outer_diameter = 15e-3;  ///< m
+  double length = 30e-3;          ///< m
+  double skin_radius = 0.75e-3;   ///< m
+  double skin_spacing = 1.0;  ///< centre distance of skin neighbours / skin diameter (< 1: overlapping, pre-stressed)
+  bool staggered_rings = false;       ///< true: rings offset by half a sphere (hexagonal shell); false: aligned columns
+  double pulp_large_radius = 1.0e-3;  ///< m
+  double pulp_small_radius = 0.5e-3;  ///< m
+  double pulp_solid_fraction = 0.55;  ///< pulp sphere volume / pulp cylinder volume
+  double pulp_large_share = 0.6;      ///< share of the pulp's solid volume in large spheres
+  double pulp_gap = 0.01;  ///< least gap between pulp neighbours at formation, x their radii (the growth margin)
   double contact_radius_multiplier = 1.2;
   std::uint64_t seed = 1;
 
@@ -63,15 +63,20 @@ struct straw_geometry {
     check::positive("skin radius", skin_radius);
     check::positive("pulp large radius", pulp_large_radius);
     check::positive("pulp small radius", pulp_small_radius);
-    if (!(skin_spacing > 0.5 && skin_spacing <= 1.0)) throw parameter_error("skin spacing", skin_spacing, "(0.5, 1] skin diameters");
+    if (!(skin_spacing > 0.5 && skin_spacing <= 1.0))
+      throw parameter_error("skin spacing", skin_spacing, "(0.5, 1] skin diameters");
     if (!(4.0 * skin_radius + 2.0 * pulp_large_radius < outer_diameter))
       throw parameter_error("outer diameter", outer_diameter, "more than 4 skin radii + 2 large pulp radii");
-    if (!(length > 2.0 * std::max(skin_radius, pulp_large_radius))) throw parameter_error("length", length, "more than a sphere diameter");
+    if (!(length > 2.0 * std::max(skin_radius, pulp_large_radius)))
+      throw parameter_error("length", length, "more than a sphere diameter");
     if (!(pulp_solid_fraction > 0.0 && pulp_solid_fraction <= 0.62))
-      throw parameter_error("pulp solid fraction", pulp_solid_fraction, "(0, 0.62] (denser does not relax in the skin)");
+      throw parameter_error("pulp solid fraction", pulp_solid_fraction,
+                            "(0, 0.62] (denser does not relax in the skin)");
     if (!(pulp_gap > 0.0 && pulp_gap <= 0.05)) throw parameter_error("pulp gap", pulp_gap, "(0, 0.05] of the radii");
-    if (!(pulp_large_share >= 0.0 && pulp_large_share <= 1.0)) throw parameter_error("pulp large share", pulp_large_share, "[0, 1]");
-    if (!(contact_radius_multiplier >= 1.0)) throw parameter_error("contact radius multiplier", contact_radius_multiplier, "[1, inf)");
+    if (!(pulp_large_share >= 0.0 && pulp_large_share <= 1.0))
+      throw parameter_error("pulp large share", pulp_large_share, "[0, 1]");
+    if (!(contact_radius_multiplier >= 1.0))
+      throw parameter_error("contact radius multiplier", contact_radius_multiplier, "[1, inf)");
   }
   [[nodiscard]] double ring_radius() const { return 0.5 * outer_diameter - skin_radius; }
   [[nodiscard]] double pulp_radius() const { return ring_radius() - skin_radius; }
@@ -97,7 +102,8 @@ struct straw_layout {
 inline straw_layout build_straw_layout(const straw_geometry& g) {
   g.validate();
   straw_layout out;
-  for (const auto& s : ring_fill(vec3::Zero(), g.ring_radius(), g.skin_radius, 0.0, g.length, g.skin_spacing, g.staggered_rings))
+  for (const auto& s :
+       ring_fill(vec3::Zero(), g.ring_radius(), g.skin_radius, 0.0, g.length, g.skin_spacing, g.staggered_rings))
     out.spheres.push_back({s.position, s.radius, straw_sphere_kind::skin});
   out.skin = out.spheres.size();
   for (const auto& s : out.spheres) out.height = std::max(out.height, s.position.z() + s.radius);
@@ -108,7 +114,8 @@ inline straw_layout build_straw_layout(const straw_geometry& g) {
   const double solid = g.pulp_solid_fraction * region.volume();
   // Counts rounded up, so the solid fraction is at least the one asked for.
   out.pulp_large = static_cast<std::size_t>(std::ceil(g.pulp_large_share * solid / volume(g.pulp_large_radius) - 1e-9));
-  out.pulp_small = static_cast<std::size_t>(std::ceil((1.0 - g.pulp_large_share) * solid / volume(g.pulp_small_radius) - 1e-9));
+  out.pulp_small =
+      static_cast<std::size_t>(std::ceil((1.0 - g.pulp_large_share) * solid / volume(g.pulp_small_radius) - 1e-9));
   std::vector<double> radii(out.pulp_large, g.pulp_large_radius);  // the large ones first
   radii.insert(radii.end(), out.pulp_small, g.pulp_small_radius);
   growth_settings grow;
@@ -132,8 +139,12 @@ struct straw_bond_parameters {
 /// Table 1: solids (density kg/m^3, Poisson, shear modulus Pa) and pair coefficients
 /// (restitution, static friction, rolling friction). The defaults are the study's values.
 struct straw_material_parameters {
-  struct solid { double density, poisson_ratio, shear_modulus; };
-  struct pair { double restitution, static_friction, rolling_friction; };
+  struct solid {
+    double density, poisson_ratio, shear_modulus;
+  };
+  struct pair {
+    double restitution, static_friction, rolling_friction;
+  };
   solid skin{614.0, 0.10, 7.43e7}, pulp{185.0, 0.26, 1.92e7}, steel{7800.0, 0.30, 7.10e10};
   pair skin_steel{0.608, 0.328, 0.112}, pulp_steel{0.358, 0.378, 0.128}, skin_skin{0.481, 0.211, 0.096},
       pulp_pulp{0.301, 0.487, 0.142}, skin_pulp{0.385, 0.432, 0.118};
@@ -147,9 +158,12 @@ struct straw_materials {
 
 inline straw_materials make_straw_materials(const straw_material_parameters& p = {}) {
   straw_materials m;
-  m.skin = m.table.add(material::from_shear_modulus("skin", p.skin.density, p.skin.shear_modulus, p.skin.poisson_ratio));
-  m.pulp = m.table.add(material::from_shear_modulus("pulp", p.pulp.density, p.pulp.shear_modulus, p.pulp.poisson_ratio));
-  m.steel = m.table.add(material::from_shear_modulus("steel", p.steel.density, p.steel.shear_modulus, p.steel.poisson_ratio));
+  m.skin =
+      m.table.add(material::from_shear_modulus("skin", p.skin.density, p.skin.shear_modulus, p.skin.poisson_ratio));
+  m.pulp =
+      m.table.add(material::from_shear_modulus("pulp", p.pulp.density, p.pulp.shear_modulus, p.pulp.poisson_ratio));
+  m.steel =
+      m.table.add(material::from_shear_modulus("steel", p.steel.density, p.steel.shear_modulus, p.steel.poisson_ratio));
   m.table.set_default_interaction(0.5, 0.5, 0.0);
   auto pair = [&](material_id a, material_id b, const straw_material_parameters::pair& v) {
     interaction i;

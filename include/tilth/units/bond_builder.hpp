@@ -20,12 +20,13 @@ using length = boost::units::quantity<boost::units::si::length>;
 using stiffness_per_area = boost::units::quantity<
     boost::units::divide_typeof_helper<boost::units::si::pressure, boost::units::si::length>::type>;
 /// J/m^2: surface energy.
-using surface_energy = boost::units::quantity<
-    boost::units::divide_typeof_helper<boost::units::si::energy, boost::units::si::area>::type>;
+using surface_energy =
+    boost::units::quantity<boost::units::divide_typeof_helper<boost::units::si::energy, boost::units::si::area>::type>;
 
 /// A bond family with R_B from the contact radii (the study's rule).
-inline bond_parameters bond_family(std::string name, stiffness_per_area normal_stiffness, stiffness_per_area shear_stiffness,
-                                   pressure critical_normal_stress, pressure critical_shear_stress) {
+inline bond_parameters bond_family(std::string name, stiffness_per_area normal_stiffness,
+                                   stiffness_per_area shear_stiffness, pressure critical_normal_stress,
+                                   pressure critical_shear_stress) {
   bond_parameters p;
   p.family = std::move(name);
   p.normal_stiffness_per_area = normal_stiffness.value();
@@ -37,9 +38,11 @@ inline bond_parameters bond_family(std::string name, stiffness_per_area normal_s
 }
 
 /// The same with an absolute bond radius.
-inline bond_parameters bond_family(std::string name, stiffness_per_area normal_stiffness, stiffness_per_area shear_stiffness,
-                                   pressure critical_normal_stress, pressure critical_shear_stress, length bond_radius) {
-  bond_parameters p = bond_family(std::move(name), normal_stiffness, shear_stiffness, critical_normal_stress, critical_shear_stress);
+inline bond_parameters bond_family(std::string name, stiffness_per_area normal_stiffness,
+                                   stiffness_per_area shear_stiffness, pressure critical_normal_stress,
+                                   pressure critical_shear_stress, length bond_radius) {
+  bond_parameters p =
+      bond_family(std::move(name), normal_stiffness, shear_stiffness, critical_normal_stress, critical_shear_stress);
   p.radius_rule = bond_radius_rule::absolute;
   p.radius_value = bond_radius.value();
   p.validate();
@@ -47,7 +50,8 @@ inline bond_parameters bond_family(std::string name, stiffness_per_area normal_s
 }
 
 /// Interaction values with a JKR surface energy.
-inline interaction cohesive_interaction(double restitution, double static_friction, double rolling_friction, surface_energy gamma) {
+inline interaction cohesive_interaction(double restitution, double static_friction, double rolling_friction,
+                                        surface_energy gamma) {
   interaction i;
   i.restitution = restitution;
   i.static_friction = static_friction;

@@ -17,6 +17,7 @@ int main() {
   sim.add_wall(tilth::plane::through(tilth::vec3::Zero(), tilth::vec3::UnitZ(), grain));
   sim.add_sphere({tilth::vec3(0, 0, 0.0011), 1e-3, grain});
   sim.run(2000);
-  std::printf("height after 2 ms: %.6f m, wall contacts %zu\n", sim.particles().position[0].z(), sim.wall_contact_count());
+  std::printf("height after 2 ms: %.6f m, wall contacts %zu\n", sim.particles().position[0].z(),
+              sim.wall_contact_count());
   return sim.particles().position[0].z() < 0.0011 ? 0 : 1;
 }

@@ -10,8 +10,8 @@
 #include <limits>
 
 #include "tilth/contact/roles.hpp"
-#include "tilth/core/inline.hpp"
 #include "tilth/core/contact_kinematics.hpp"
+#include "tilth/core/inline.hpp"
 #include "tilth/integrate/time_step.hpp"
 #include "tilth/material/pair_parameters.hpp"
 
@@ -26,7 +26,8 @@ struct hertz {
 
   /// Extra reach beyond touching at which the law acts, for spheres of radii r_i, r_j
   /// (r_j = +inf for a wall): none for Hertz.
-  [[nodiscard]] TILTH_INLINE double interaction_range(const pair_parameters&, double /*radius_i*/, double /*radius_j*/) const {
+  [[nodiscard]] TILTH_INLINE double interaction_range(const pair_parameters&, double /*radius_i*/,
+                                                      double /*radius_j*/) const {
     return 0.0;
   }
 
@@ -47,7 +48,9 @@ struct hertz {
   struct lane_settings {
     double tension_floor;  ///< 0 clamped, -inf kept
   };
-  [[nodiscard]] lane_settings settings_for_lanes() const { return {offset_unless_off(damping_tension == tension::clamped)}; }
+  [[nodiscard]] lane_settings settings_for_lanes() const {
+    return {offset_unless_off(damping_tension == tension::clamped)};
+  }
   TILTH_INLINE normal_result evaluate(const lane_kinematics& k, const pair_parameters& p, lane_history&,
                                       const lane_settings& s) const {
     return force(k.effective_radius, k.overlap, k.effective_mass, k.normal_velocity, p, s);

@@ -63,12 +63,14 @@ struct jkr {
   /// The overlap below which the pair lets go (negative: a gap), per convention.
   [[nodiscard]] TILTH_INLINE double release_overlap(const pair_parameters& p, double effective_radius) const {
     if (!(p.surface_energy > 0.0)) return 0.0;
-    const double scale = std::cbrt(std::pow(std::numbers::pi * p.surface_energy / p.effective_youngs_modulus, 2.0) * effective_radius);
+    const double scale =
+        std::cbrt(std::pow(std::numbers::pi * p.surface_energy / p.effective_youngs_modulus, 2.0) * effective_radius);
     return (form == convention::edem ? edem_release_coefficient() : force_minimum_coefficient()) * scale;
   }
 
   /// Reach beyond touching: the release gap, for spheres r_i, r_j (r_j = +inf: a wall).
-  [[nodiscard]] TILTH_INLINE double interaction_range(const pair_parameters& p, double radius_i, double radius_j) const {
+  [[nodiscard]] TILTH_INLINE double interaction_range(const pair_parameters& p, double radius_i,
+                                                      double radius_j) const {
     if (!(p.surface_energy > 0.0)) return 0.0;
     const double r = std::isinf(radius_j) ? radius_i : radius_i * radius_j / (radius_i + radius_j);
     return -release_overlap(p, r);
@@ -79,7 +81,8 @@ struct jkr {
   /// overlap). The engine adds it to the impact speed of its time-step estimate.
   [[nodiscard]] double capture_speed(const pair_parameters& p, double effective_radius, double effective_mass) const {
     if (!(p.surface_energy > 0.0)) return 0.0;
-    const double a0 = std::cbrt(9.0 * std::numbers::pi * p.surface_energy * effective_radius * effective_radius / p.effective_youngs_modulus);
+    const double a0 = std::cbrt(9.0 * std::numbers::pi * p.surface_energy * effective_radius * effective_radius /
+                                p.effective_youngs_modulus);
     const double width = a0 * a0 / (3.0 * effective_radius) - release_overlap(p, effective_radius);
     const double work = 3.0 * std::numbers::pi * p.surface_energy * effective_radius * width;
     return std::sqrt(2.0 * work / effective_mass);
@@ -95,7 +98,8 @@ struct jkr {
   }
 
   /// a(delta) on the stable branch; delta must be at or above the branch's turning point.
-  [[nodiscard]] static double contact_radius(double overlap, double effective_radius, double youngs, double surface_energy) {
+  [[nodiscard]] static double contact_radius(double overlap, double effective_radius, double youngs,
+                                             double surface_energy) {
     if (!(surface_energy > 0.0)) return overlap > 0.0 ? std::sqrt(effective_radius * overlap) : 0.0;
     const double c = std::sqrt(std::numbers::pi * surface_energy / youngs);
     const double rc2 = 2.0 * c * effective_radius;
@@ -139,8 +143,8 @@ struct jkr {
   }
 
  private:
-  TILTH_INLINE static normal_result finish(const contact_kinematics& k, const pair_parameters& p, double a, double elastic,
-                                           double friction_force) {
+  TILTH_INLINE static normal_result finish(const contact_kinematics& k, const pair_parameters& p, double a,
+                                           double elastic, double friction_force) {
     const double damping_root = std::sqrt(a * k.effective_mass);
     const double damping = -p.normal_damping_per_root * damping_root * k.normal_velocity;
     return {elastic + damping, elastic, a, damping_root, std::max(friction_force, 0.0)};

@@ -32,8 +32,8 @@
 #include <limits>
 
 #include "tilth/contact/roles.hpp"
-#include "tilth/core/inline.hpp"
 #include "tilth/core/contact_kinematics.hpp"
+#include "tilth/core/inline.hpp"
 #include "tilth/material/pair_parameters.hpp"
 
 namespace tilth {
@@ -57,10 +57,12 @@ struct constant_torque {
     return form == convention::edem_type_a && integration == scheme::explicit_torque;
   }
   /// Implicit type A leaves its moments to the integrator.
-  [[nodiscard]] bool leaves_moments() const noexcept { return form == convention::edem_type_a && integration == scheme::implicit; }
+  [[nodiscard]] bool leaves_moments() const noexcept {
+    return form == convention::edem_type_a && integration == scheme::implicit;
+  }
 
-  TILTH_INLINE rolling_torques operator()(const contact_kinematics& k, const pair_parameters& p,
-                                          const normal_result& n, history&) const {
+  TILTH_INLINE rolling_torques operator()(const contact_kinematics& k, const pair_parameters& p, const normal_result& n,
+                                          history&) const {
     lane_history none;
     const lane_torques t = evaluate(tilth::to_lanes(k), p, n, none, settings_for_lanes());
     return {to_vec3(t.on_i), to_vec3(t.on_j), t.moment_i, t.moment_j};
@@ -78,8 +80,8 @@ struct constant_torque {
     double moment_weight;   ///< 1 when the moments go to the integrator (implicit type A), 0 when they are torques
   };
   [[nodiscard]] lane_settings settings_for_lanes() const {
-    return {weight_of(form == convention::liggghts_cdt), -offset_unless_off(anti_reversal_limiter), 1.0 / limiter_contacts,
-            weight_of(leaves_moments())};
+    return {weight_of(form == convention::liggghts_cdt), -offset_unless_off(anti_reversal_limiter),
+            1.0 / limiter_contacts, weight_of(leaves_moments())};
   }
 
   TILTH_INLINE static lane_torques evaluate(const lane_kinematics& k, const pair_parameters& p, const normal_result& n,

@@ -18,8 +18,8 @@
 #include <cmath>
 
 #include "tilth/contact/roles.hpp"
-#include "tilth/core/inline.hpp"
 #include "tilth/core/contact_kinematics.hpp"
+#include "tilth/core/inline.hpp"
 #include "tilth/material/pair_parameters.hpp"
 
 namespace tilth {
@@ -50,10 +50,10 @@ struct mindlin {
   static lane_history to_lanes(const history& h) { return {to_lane(h.displacement)}; }
   static void from_lanes(const lane_history& l, history& h) { h.displacement = to_vec3(l[0]); }
   struct lane_settings {
-    double rescale_threshold;       ///< 0 with project_and_rescale, +inf without
-    double elastic_load_offset;     ///< 0 when the Coulomb load is the law's friction normal force, else -inf
-    double total_load_offset;       ///< 0 when it is the total normal force, else -inf
-    double magnitude_load_offset;   ///< 0 when it is |F_n|, else -inf
+    double rescale_threshold;      ///< 0 with project_and_rescale, +inf without
+    double elastic_load_offset;    ///< 0 when the Coulomb load is the law's friction normal force, else -inf
+    double total_load_offset;      ///< 0 when it is the total normal force, else -inf
+    double magnitude_load_offset;  ///< 0 when it is |F_n|, else -inf
   };
   [[nodiscard]] lane_settings settings_for_lanes() const {
     const bool elastic = friction_load == coulomb_load::elastic_normal;

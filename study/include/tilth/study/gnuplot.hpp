@@ -32,7 +32,9 @@ inline std::string gnuplot_string(std::string_view s) {
   }
   return quoted + "'";
 }
-inline std::string gnuplot_string(const std::filesystem::path& p) { return gnuplot_string(std::string_view(p.native())); }
+inline std::string gnuplot_string(const std::filesystem::path& p) {
+  return gnuplot_string(std::string_view(p.native()));
+}
 inline std::string gnuplot_string(const char* s) { return gnuplot_string(std::string_view(s)); }
 inline std::string gnuplot_string(const std::string& s) { return gnuplot_string(std::string_view(s)); }
 

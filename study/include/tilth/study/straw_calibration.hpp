@@ -40,10 +40,10 @@
 namespace tilth::study {
 
 struct straw_bond_factor {
-  const char* name;      ///< A1 ... D3, as the study
+  const char* name;  ///< A1 ... D3, as the study
   const char* meaning;
   double straw_bond_parameters::*member;
-  double low, high;      ///< Table 2
+  double low, high;  ///< Table 2
   const char* unit;
 };
 
@@ -91,11 +91,11 @@ struct calibration_run {
 using calibration_evaluator = std::function<std::vector<double>(const std::vector<calibration_run>&)>;
 
 struct straw_calibration_settings {
-  double target = 115.6;          ///< N, the experimental critical load (§3)
+  double target = 115.6;  ///< N, the experimental critical load (§3)
   double significance = 0.05;
-  double path_step = 0.5;         ///< coded units of the leading factor per path step (the study: 0.5)
+  double path_step = 0.5;  ///< coded units of the leading factor per path step (the study: 0.5)
   int max_path_steps = 12;
-  int path_batch = 2;             ///< path steps evaluated at once (fixed, so the runs do not depend on the caller's parallelism)
+  int path_batch = 2;  ///< path steps evaluated at once (fixed, so the runs do not depend on the caller's parallelism)
   int centre_points = 5;
   std::uint64_t seed = 1;
 
@@ -105,7 +105,8 @@ struct straw_calibration_settings {
     check::positive("path step", path_step);
     if (max_path_steps < 2 || max_path_steps > 100) throw parameter_error("max path steps", max_path_steps, "[2, 100]");
     if (path_batch < 1) throw parameter_error("path batch", path_batch, "[1, inf)");
-    if (centre_points < 2) throw parameter_error("centre points", centre_points, "[2, inf) (pure error needs replicates)");
+    if (centre_points < 2)
+      throw parameter_error("centre points", centre_points, "[2, inf) (pure error needs replicates)");
   }
 };
 
@@ -121,35 +122,35 @@ inline std::uint64_t specimen_seed(std::uint64_t seed, const std::string& stage,
 }
 
 struct screening_result {
-  doe::design_matrix design;           ///< 20 x 19 coded; columns 0-11 the factors, 12-18 dummies
+  doe::design_matrix design;  ///< 20 x 19 coded; columns 0-11 the factors, 12-18 dummies
   std::vector<calibration_run> runs;
   Eigen::VectorXd response;
-  doe::anova_table anova;              ///< linear model of the 12 factors
-  std::vector<int> significant;        ///< factor indices, by |t| descending
-  std::vector<int> ranking;            ///< all 12 by |t| descending
+  doe::anova_table anova;        ///< linear model of the 12 factors
+  std::vector<int> significant;  ///< factor indices, by |t| descending
+  std::vector<int> ranking;      ///< all 12 by |t| descending
 };
 
 struct path_point {
   int step = 0;
-  std::vector<double> coded;           ///< one per path factor (screening coding)
+  std::vector<double> coded;  ///< one per path factor (screening coding)
   calibration_run run;
   double response = 0.0;
 };
 
 struct path_result {
-  std::vector<int> factors;            ///< the significant factors
-  std::vector<double> coefficients;    ///< their screening coefficients (coded)
-  bool descent = false;                ///< the centre lies above the target
-  std::vector<path_point> points;      ///< by step, from 0 (the centre)
-  int best = 0;                        ///< index into points: nearest the target
-  bool crossed = false;                ///< the simulated load passed the target
+  std::vector<int> factors;          ///< the significant factors
+  std::vector<double> coefficients;  ///< their screening coefficients (coded)
+  bool descent = false;              ///< the centre lies above the target
+  std::vector<path_point> points;    ///< by step, from 0 (the centre)
+  int best = 0;                      ///< index into points: nearest the target
+  bool crossed = false;              ///< the simulated load passed the target
 };
 
 struct surface_result {
-  std::vector<int> factors;            ///< bond factor indices, path factors first
-  std::vector<bool> padded;            ///< not significant: added so the design has three factors
+  std::vector<int> factors;  ///< bond factor indices, path factors first
+  std::vector<bool> padded;  ///< not significant: added so the design has three factors
   std::vector<doe::factor_levels> levels;
-  doe::design_matrix design;           ///< coded Box-Behnken
+  doe::design_matrix design;  ///< coded Box-Behnken
   std::vector<calibration_run> runs;
   Eigen::VectorXd response;
   std::vector<doe::model_term> terms;  ///< full quadratic
@@ -157,11 +158,11 @@ struct surface_result {
 };
 
 struct optimum_result {
-  Eigen::VectorXd coded;               ///< in the surface's coding
+  Eigen::VectorXd coded;  ///< in the surface's coding
   straw_bond_parameters bonds;
   double predicted = 0.0, simulated = 0.0;
-  double relative_error = 0.0;         ///< (target - simulated) / target, the study's delta
-  bool inside_range = true;            ///< the target lies within the surface's observed loads
+  double relative_error = 0.0;  ///< (target - simulated) / target, the study's delta
+  bool inside_range = true;     ///< the target lies within the surface's observed loads
 };
 
 struct straw_calibration_result {
@@ -174,7 +175,8 @@ struct straw_calibration_result {
 namespace detail {
 
 inline straw_bond_parameters at_coded(const std::vector<int>& factors, const std::vector<double>& coded,
-                                      const std::vector<doe::factor_levels>& levels, straw_bond_parameters p = screening_centre()) {
+                                      const std::vector<doe::factor_levels>& levels,
+                                      straw_bond_parameters p = screening_centre()) {
   for (std::size_t j = 0; j < factors.size(); ++j) {
     const auto& f = straw_bond_factors()[static_cast<std::size_t>(factors[j])];
     const double value = levels[j].to_actual(coded[j]);
@@ -199,26 +201,33 @@ inline screening_result run_screening(const straw_calibration_settings& s, const
   out.design = doe::plackett_burman_for(12, 20);
   std::vector<int> factors(12);
   std::vector<doe::factor_levels> levels;
-  for (int f = 0; f < 12; ++f) { factors[static_cast<std::size_t>(f)] = f; levels.push_back(screening_levels(f)); }
+  for (int f = 0; f < 12; ++f) {
+    factors[static_cast<std::size_t>(f)] = f;
+    levels.push_back(screening_levels(f));
+  }
   for (Eigen::Index r = 0; r < out.design.rows(); ++r) {
     std::vector<double> coded(12);
     for (int f = 0; f < 12; ++f) coded[static_cast<std::size_t>(f)] = out.design(r, f);
     const int index = static_cast<int>(r) + 1;
-    out.runs.push_back({"screening", index, detail::at_coded(factors, coded, levels), specimen_seed(s.seed, "screening", index)});
+    out.runs.push_back(
+        {"screening", index, detail::at_coded(factors, coded, levels), specimen_seed(s.seed, "screening", index)});
   }
   const std::vector<double> y = evaluate(out.runs);
   out.response = Eigen::Map<const Eigen::VectorXd>(y.data(), static_cast<Eigen::Index>(y.size()));
-  out.anova = doe::analyze(out.design.leftCols(12), out.response, doe::model_terms(12, doe::model_kind::linear), detail::all_names());
+  out.anova = doe::analyze(out.design.leftCols(12), out.response, doe::model_terms(12, doe::model_kind::linear),
+                           detail::all_names());
   out.ranking = factors;
   auto abs_t = [&](int f) { return std::abs(out.anova.terms[static_cast<std::size_t>(f)].t_value.value_or(0.0)); };
   std::stable_sort(out.ranking.begin(), out.ranking.end(), [&](int a, int b) { return abs_t(a) > abs_t(b); });
   for (int f : out.ranking)
-    if (out.anova.terms[static_cast<std::size_t>(f)].p_value.value_or(1.0) < s.significance) out.significant.push_back(f);
+    if (out.anova.terms[static_cast<std::size_t>(f)].p_value.value_or(1.0) < s.significance)
+      out.significant.push_back(f);
   return out;
 }
 
 /// Steepest ascent/descent from the centre; the centre's load is simulated as step 0.
-inline path_result run_path(const straw_calibration_settings& s, const screening_result& screening, const calibration_evaluator& evaluate) {
+inline path_result run_path(const straw_calibration_settings& s, const screening_result& screening,
+                            const calibration_evaluator& evaluate) {
   path_result out;
   out.factors = screening.significant;
   if (out.factors.empty()) out.factors.push_back(screening.ranking.front());  // nothing significant: the strongest
@@ -230,7 +239,8 @@ inline path_result run_path(const straw_calibration_settings& s, const screening
     leading = std::max(leading, std::abs(out.coefficients.back()));
   }
   if (!(leading > 1e-9 * std::max(1.0, std::abs(screening.anova.intercept))))
-    throw parameter_error("largest of the screening coefficients", leading, "non-zero: the load did not respond to any factor");
+    throw parameter_error("largest of the screening coefficients", leading,
+                          "non-zero: the load did not respond to any factor");
   auto point_at = [&](int step) {
     path_point p;
     p.step = step;
@@ -269,15 +279,16 @@ inline path_result run_path(const straw_calibration_settings& s, const screening
     }
   }
   for (std::size_t k = 0; k < out.points.size(); ++k)
-    if (std::abs(out.points[k].response - s.target) < std::abs(out.points[static_cast<std::size_t>(out.best)].response - s.target))
+    if (std::abs(out.points[k].response - s.target) <
+        std::abs(out.points[static_cast<std::size_t>(out.best)].response - s.target))
       out.best = static_cast<int>(k);
   return out;
 }
 
 /// The Box-Behnken design around the best path point, its path neighbours (steps best - 1 and
 /// best + 1, which need not have been simulated) as low and high levels.
-inline surface_result run_surface(const straw_calibration_settings& s, const screening_result& screening, const path_result& path,
-                                  const calibration_evaluator& evaluate) {
+inline surface_result run_surface(const straw_calibration_settings& s, const screening_result& screening,
+                                  const path_result& path, const calibration_evaluator& evaluate) {
   surface_result out;
   const int best_step = path.points[static_cast<std::size_t>(path.best)].step;
   std::vector<doe::factor_levels> screening_coding;
@@ -289,7 +300,8 @@ inline surface_result run_surface(const straw_calibration_settings& s, const scr
     for (double b : path.coefficients) c.push_back((path.descent ? -1.0 : 1.0) * step * s.path_step * b / leading);
     return c;
   };
-  const std::vector<double> below = coded_at(best_step - 1), above = coded_at(best_step + 1), centre = coded_at(best_step);
+  const std::vector<double> below = coded_at(best_step - 1), above = coded_at(best_step + 1),
+                            centre = coded_at(best_step);
   const straw_bond_parameters centre_bonds = detail::at_coded(path.factors, centre, screening_coding);
   for (std::size_t j = 0; j < path.factors.size(); ++j) {
     double lo = screening_coding[j].to_actual(below[j]), hi = screening_coding[j].to_actual(above[j]);
@@ -322,7 +334,8 @@ inline surface_result run_surface(const straw_calibration_settings& s, const scr
     std::vector<double> coded(static_cast<std::size_t>(k));
     for (int j = 0; j < k; ++j) coded[static_cast<std::size_t>(j)] = out.design(r, j);
     const int index = static_cast<int>(r) + 1;
-    out.runs.push_back({"surface", index, detail::at_coded(out.factors, coded, out.levels, centre_bonds), specimen_seed(s.seed, "surface", index)});
+    out.runs.push_back({"surface", index, detail::at_coded(out.factors, coded, out.levels, centre_bonds),
+                        specimen_seed(s.seed, "surface", index)});
   }
   const auto y = evaluate(out.runs);
   out.response = Eigen::Map<const Eigen::VectorXd>(y.data(), static_cast<Eigen::Index>(y.size()));
@@ -335,7 +348,8 @@ inline surface_result run_surface(const straw_calibration_settings& s, const scr
 
 /// The surface's solutions of "load = target" (or its closest approach), the one nearest the
 /// design centre, simulated once more.
-inline optimum_result run_optimum(const straw_calibration_settings& s, const surface_result& surface, const calibration_evaluator& evaluate) {
+inline optimum_result run_optimum(const straw_calibration_settings& s, const surface_result& surface,
+                                  const calibration_evaluator& evaluate) {
   optimum_result out;
   const int k = static_cast<int>(surface.factors.size());
   const doe::fitted_response fit{"critical load", surface.terms, surface.anova.coefficients};
@@ -356,12 +370,14 @@ inline optimum_result run_optimum(const straw_calibration_settings& s, const sur
   options.seed = s.seed;
   options.max_solutions = 64;
   const auto solutions = doe::optimize({fit}, {goal}, k, options);
-  if (solutions.empty()) throw parameter_error("optimisation", "no solution", "at least one point in the design region");
+  if (solutions.empty())
+    throw parameter_error("optimisation", "no solution", "at least one point in the design region");
   // Among the equally good solutions, the one nearest the centre (the path's best point).
   const double best_d = solutions.front().desirability;
   std::size_t chosen = 0;
   for (std::size_t i = 0; i < solutions.size(); ++i)
-    if (solutions[i].desirability >= best_d - 1e-6 && solutions[i].coded.norm() < solutions[chosen].coded.norm()) chosen = i;
+    if (solutions[i].desirability >= best_d - 1e-6 && solutions[i].coded.norm() < solutions[chosen].coded.norm())
+      chosen = i;
   out.coded = solutions[chosen].coded;
   out.predicted = fit.at(out.coded);
   straw_bond_parameters base = surface.runs.front().bonds;  // the factors not in the surface as there
@@ -373,7 +389,8 @@ inline optimum_result run_optimum(const straw_calibration_settings& s, const sur
   return out;
 }
 
-inline straw_calibration_result calibrate_straw(const straw_calibration_settings& s, const calibration_evaluator& evaluate) {
+inline straw_calibration_result calibrate_straw(const straw_calibration_settings& s,
+                                                const calibration_evaluator& evaluate) {
   s.validate();
   straw_calibration_result r;
   r.screening = run_screening(s, evaluate);
