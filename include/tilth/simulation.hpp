@@ -53,6 +53,7 @@
 #include "tilth/engine/settings.hpp"
 #include "tilth/engine/spatial_order.hpp"
 #include "tilth/engine/sphere_pass.hpp"
+#include "tilth/engine/stability.hpp"
 #include "tilth/engine/surface_set.hpp"
 #include "tilth/geometry/cylinder_wall.hpp"
 #include "tilth/geometry/plane.hpp"
@@ -133,7 +134,7 @@ class simulation {
   simulation(material_table materials, simulation_settings settings, ContactLaw law = {}, NeighbourSearch search = {},
              BondModel bonds = {})
       : materials_(std::move(materials)),
-        settings_(validated(settings)),
+        settings_(validated_settings(settings)),
         law_(std::move(law)),
         search_(std::move(search)),
         bonds_(std::move(bonds)) {
@@ -392,38 +393,22 @@ class simulation {
   /// The stable time step for the current state: min(fraction T_R, t_H(v) / steps), with T_R
   /// of the smallest sphere and t_H at twice the largest sphere speed plus the fastest wall.
   [[nodiscard]] double stable_time_step() const {
-    const particle_store& p = particles_;
-    double rayleigh = std::numeric_limits<double>::infinity();
-    double max_speed = 0.0;
-    for (std::size_t i = 0; i < p.size(); ++i) {
-      const material& m = materials_[p.material[i]];
-      rayleigh = std::min(rayleigh, rayleigh_time_step(p.radius[i], m.density, m.shear_modulus(), m.poisson_ratio));
-      const double s = p.velocity[i].norm();
-      if (std::isfinite(s)) max_speed = std::max(max_speed, s);
-    }
     double wall_speed = 0.0;
-    for (const plane& w : walls_) wall_speed = std::max(wall_speed, w.velocity.norm());
+    std::vector<material_id> wall_materials;
+    for (const plane& w : walls_) {
+      wall_speed = std::max(wall_speed, w.velocity.norm());
+      wall_materials.push_back(w.material);
+    }
     for (std::size_t w = 0; w < servos_.size(); ++w)
       if (servos_[w]) wall_speed = std::max(wall_speed, servos_[w]->max_speed);
-    for (const auto& s : surfaces_)
+    for (const auto& s : surfaces_) {
       wall_speed =
           std::max(wall_speed, s.motion.translation_at(time_).norm() + std::abs(s.motion.rate_at(time_)) * s.extent);
-    double stable = settings_.rayleigh_fraction_limit * rayleigh;
-    const double impact_speed = std::max(2.0 * max_speed, max_speed + wall_speed);
-    // The law's own contact duration (contact/law_traits.hpp): Hertz's depends on the speed,
-    // a cohesive law adds the speed its pull gives, a linear spring's does not depend on it.
-    for (std::size_t i = 0; i < p.size(); ++i) {
-      const material_id mi = p.material[i];
-      // A pair of this sphere with its twin, and this sphere against each wall.
-      double contact = contact_duration_of(law_, pair(mi, mi), 0.5 * p.radius[i], 0.5 * p.mass[i], impact_speed);
-      const auto against_wall = [&](material_id wall_material) {
-        contact =
-            std::min(contact, contact_duration_of(law_, pair(mi, wall_material), p.radius[i], p.mass[i], impact_speed));
-      };
-      for (const plane& w : walls_) against_wall(w.material);
-      for (const auto& s : surfaces_) against_wall(s.material);
-      stable = std::min(stable, contact / settings_.hertz_steps_per_contact);
+      wall_materials.push_back(s.material);
     }
+    double stable = engine::contact_time_step(
+        settings_, particles_, materials_, law_,
+        [this](material_id a, material_id b) -> const pair_type& { return pair(a, b); }, wall_speed, wall_materials);
     // Bonds, once formed: their stiffest natural period over the bond model's steps per period.
     if constexpr (requires {
                     bonds_.shortest_period();
@@ -841,26 +826,6 @@ class simulation {
     return out;
   }
 
-  static simulation_settings validated(simulation_settings s) {
-    check::positive("time_step", s.time_step);
-    check::finite("gravity", s.gravity);
-    check::finite("domain_lower", s.domain_lower);
-    check::finite("domain_upper", s.domain_upper);
-    for (int d = 0; d < 3; ++d)
-      if (!(s.domain_upper[d] > s.domain_lower[d]))
-        throw parameter_error("domain_upper - domain_lower", s.domain_upper[d] - s.domain_lower[d],
-                              "(0, inf) on every axis");
-    check::in_left_open("rayleigh_fraction_limit", s.rayleigh_fraction_limit, 0.0, 1.0);
-    check::positive("hertz_steps_per_contact", s.hertz_steps_per_contact);
-    check::in_left_open("runaway_displacement_fraction", s.runaway_displacement_fraction, 0.0, 10.0);
-#ifdef _OPENMP
-    if (!(s.threads >= 1 && s.threads <= 1024)) throw parameter_error("threads", s.threads, "[1, 1024]");
-#else
-    if (s.threads != 1) throw parameter_error("threads", s.threads, "[1, 1] (this build has no OpenMP)");
-#endif
-    return s;
-  }
-
   void require_material(material_id m, const char* what) const {
     if (m >= materials_.size()) throw parameter_error(what, m, "[0, " + std::to_string(materials_.size()) + ")");
   }
@@ -888,19 +853,8 @@ class simulation {
   void check_runaway(double max_speed_squared) {
     const double limit = settings_.runaway_displacement_fraction * smallest_radius_ / settings_.time_step;
     if (max_speed_squared <= limit * limit) return;
-    const particle_store& p = particles_;
-    for (std::size_t i = 0; i < p.size(); ++i) {
-      const bool finite = p.position[i].allFinite() && p.velocity[i].allFinite() && p.angular_velocity[i].allFinite();
-      const double speed = p.velocity[i].norm();
-      if (!finite || speed > limit) {
-        const std::string what =
-            !finite ? "sphere id " + std::to_string(p.id[i]) + " has a non-finite position or velocity"
-                    : "sphere id " + std::to_string(p.id[i]) + " runs away at " + detail::format_number(speed) +
-                          " m/s (" + detail::format_number(speed * settings_.time_step / p.radius[i]) +
-                          " radii per step) at " + vector_text(p.position[i]);
-        throw stability_error(what, step_count_, stable_time_step());
-      }
-    }
+    if (const auto what = engine::runaway_diagnosis(particles_, limit, settings_.time_step))
+      throw stability_error(*what, step_count_, stable_time_step());
   }
 
   // ---- spatial sorting ------------------------------------------------------------------

@@ -1,6 +1,8 @@
 #pragma once
 // What a simulation is told at construction (simulation_settings, checked by the engine), and
 // the do-nothing observer and stop condition of simulation::run.
+#include "tilth/core/errors.hpp"
+#include "tilth/core/parameter_checks.hpp"
 #include "tilth/core/vec3.hpp"
 
 namespace tilth {
@@ -38,5 +40,26 @@ struct never_stop {
     return false;
   }
 };
+
+/// The settings, checked: a bad value throws parameter_error naming it and its valid range.
+inline simulation_settings validated_settings(simulation_settings s) {
+  check::positive("time_step", s.time_step);
+  check::finite("gravity", s.gravity);
+  check::finite("domain_lower", s.domain_lower);
+  check::finite("domain_upper", s.domain_upper);
+  for (int d = 0; d < 3; ++d)
+    if (!(s.domain_upper[d] > s.domain_lower[d]))
+      throw parameter_error("domain_upper - domain_lower", s.domain_upper[d] - s.domain_lower[d],
+                            "(0, inf) on every axis");
+  check::in_left_open("rayleigh_fraction_limit", s.rayleigh_fraction_limit, 0.0, 1.0);
+  check::positive("hertz_steps_per_contact", s.hertz_steps_per_contact);
+  check::in_left_open("runaway_displacement_fraction", s.runaway_displacement_fraction, 0.0, 10.0);
+#ifdef _OPENMP
+  if (!(s.threads >= 1 && s.threads <= 1024)) throw parameter_error("threads", s.threads, "[1, 1024]");
+#else
+  if (s.threads != 1) throw parameter_error("threads", s.threads, "[1, 1] (this build has no OpenMP)");
+#endif
+  return s;
+}
 
 }  // namespace tilth
