@@ -998,7 +998,6 @@ class simulation {
   std::vector<history_type> carried_history_;  ///< scratch for the carry at rebuilds
   std::vector<touch> pair_touching_;           ///< aligned with the pairs: in reach last step
   std::vector<touch> carried_touching_;
-  static constexpr double wall_radius = std::numeric_limits<double>::infinity();
   std::vector<std::vector<std::uint32_t>> wall_candidates_;  ///< [wall] sorted sphere indices
   std::vector<std::vector<history_type>> wall_history_;      ///< [wall], aligned with the candidates
   std::vector<vec3> wall_reference_point_;                   ///< wall points when the lists were made

@@ -17,6 +17,9 @@
 
 namespace tilth {
 
+/// The radius a wall stands for in interaction_range(pair, r_i, r_j): r_j = +inf.
+inline constexpr double wall_radius = std::numeric_limits<double>::infinity();
+
 namespace detail {
 template <class L>
 struct law_pair {

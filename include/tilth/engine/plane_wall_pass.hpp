@@ -23,7 +23,6 @@ struct plane_wall_pass {
   using pair_type = law_pair_t<ContactLaw>;
   using history_type = typename ContactLaw::history_type;
   using lane_batch = typename pair_pass_type::lane_batch;
-  static constexpr double wall_radius = std::numeric_limits<double>::infinity();
 
   /// What the wall loops read and write, taken once per call.
   struct wall_arrays {

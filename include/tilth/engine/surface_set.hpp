@@ -34,7 +34,6 @@ class surface_set {
  public:
   using pair_type = law_pair_t<ContactLaw>;
   using history_type = typename ContactLaw::history_type;
-  static constexpr double wall_radius = std::numeric_limits<double>::infinity();
 
   struct slot {
     std::uint32_t feature = std::numeric_limits<std::uint32_t>::max();  ///< none
