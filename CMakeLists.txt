@@ -31,14 +31,20 @@ if(TILTH_WITH_OPENMP)
   target_link_libraries(tilth INTERFACE OpenMP::OpenMP_CXX)
 endif()
 
-# Opt-in flags for the lane loops' speed in host projects: GCC if-converts (and so vectorises)
-# the contact laws' selects only without trapping math, and every sqrt carries an errno check
-# without -fno-math-errno (clang assumes both). Nothing in tilth reads errno or the floating-point
-# exception flags. Not part of tilth::tilth, since they change the host's own code too.
+# The lane loops' flags, carried by tilth::tilth so that a host gets the speed the benchmarks
+# measure: GCC if-converts (and so vectorises) the contact laws' and bonds' selects only without
+# trapping math, and every sqrt carries an errno check without -fno-math-errno (clang assumes
+# both). Nothing in tilth reads errno or the floating-point exception flags. They apply to the
+# host target's own code too; a target that needs math errno or trapping math sets the property
+# TILTH_STRICT_MATH (set_target_properties(app PROPERTIES TILTH_STRICT_MATH ON)) and gets the
+# scalar loops (docs/performance.md measures what that costs). tilth::vector_flags, the opt-in
+# target of 0.1, adds the same flags unconditionally.
+set(tilth_lane_flags $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno$<SEMICOLON>-fno-trapping-math>)
+target_compile_options(tilth INTERFACE $<$<NOT:$<BOOL:$<TARGET_PROPERTY:TILTH_STRICT_MATH>>>:${tilth_lane_flags}>)
 add_library(tilth_vector_flags INTERFACE)
 add_library(tilth::vector_flags ALIAS tilth_vector_flags)
 set_target_properties(tilth_vector_flags PROPERTIES EXPORT_NAME vector_flags)
-target_compile_options(tilth_vector_flags INTERFACE $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno -fno-trapping-math>)
+target_compile_options(tilth_vector_flags INTERFACE ${tilth_lane_flags})
 
 # The study component: report writing (HTML), plotting (gnuplot, a child process), the
 # progress display and the study's calibration pipelines - what the example programs share.
@@ -69,8 +75,6 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/tilthConfig.cmake
 if(PROJECT_IS_TOP_LEVEL)
   add_library(tilth_project_flags INTERFACE)
   target_compile_options(tilth_project_flags INTERFACE -Wall -Wextra -Wpedantic)
-  # The flags hosts may opt into (tilth::vector_flags): this project's programs use them too.
-  target_link_libraries(tilth_project_flags INTERFACE tilth_vector_flags)
   set(TILTH_SANITIZE "" CACHE STRING "Sanitizers for tests and programs, e.g. address,undefined")
   if(TILTH_SANITIZE)
     target_compile_options(tilth_project_flags INTERFACE -fsanitize=${TILTH_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
@@ -83,6 +87,16 @@ endif()
 if(TILTH_BUILD_EXAMPLES OR TILTH_BUILD_BENCH)
   find_package(CLI11 REQUIRED)
   find_package(nlohmann_json 3.9 REQUIRED)
+  # What every example and bench program links. (A precompiled header shared by them, Eigen,
+  # CLI11, nlohmann-json and every tilth header, was tried and dropped: 555 MB, and the bonded
+  # benchmark's one file compiled in 76 s with it against 55 s without.)
+  add_library(tilth_programs INTERFACE)
+  target_link_libraries(tilth_programs INTERFACE tilth::study tilth_project_flags CLI11::CLI11
+                        nlohmann_json::nlohmann_json)
+  function(tilth_add_program name source)
+    add_executable(${name} ${source})
+    target_link_libraries(${name} PRIVATE tilth_programs)
+  endfunction()
 endif()
 
 if(TILTH_BUILD_EXAMPLES)

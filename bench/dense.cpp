@@ -1,6 +1,4 @@
-// tilth-bench-dense: the contact-kernel-bound "dense" benchmark.
-#include "bench_main.hpp"
+// tilth-bench-dense: the contact-kernel-bound "dense" benchmark (docs/performance.md).
+#include "programs.hpp"
 
-int main(int argc, char** argv) {
-  return tilth::bench::run_benchmark(argc, argv, tilth::lattice_benchmark_setup::kind::dense, 20, 10000, "dense");
-}
+int main(int argc, char** argv) { return tilth::bench::dense_main(argc, argv); }

@@ -1,6 +1,4 @@
-// tilth-bench-settle: the neighbour-search-bound "settle" benchmark.
-#include "bench_main.hpp"
+// tilth-bench-settle: the neighbour-search-bound "settle" benchmark (docs/performance.md).
+#include "programs.hpp"
 
-int main(int argc, char** argv) {
-  return tilth::bench::run_benchmark(argc, argv, tilth::lattice_benchmark_setup::kind::settle, 20, 30000, "settle");
-}
+int main(int argc, char** argv) { return tilth::bench::settle_main(argc, argv); }

@@ -1,6 +1,5 @@
 function(tilth_program name source)
-  add_executable(${name} ${source})
-  target_link_libraries(${name} PRIVATE tilth::study tilth_project_flags CLI11::CLI11 nlohmann_json::nlohmann_json)
+  tilth_add_program(${name} ${source})
   install(TARGETS ${name})
 endfunction()
 

@@ -33,6 +33,15 @@ add_executable(tilth-tests
   validation/linear_law_test.cpp
   validation/surface_sort_test.cpp)
 target_link_libraries(tilth-tests PRIVATE tilth::study tilth_project_flags doctest::doctest)
+# Unity build in two batches (one per core of the CI machine): the test files share most of
+# their template instances (the engine, the laws, Eigen), which one translation unit compiles
+# once. Measured: four test files at -O3 took 119 s of CPU apart and 39 s as one unit.
+# -DTILTH_TEST_UNITY_BUILD=OFF compiles them one by one (to find a file's own errors).
+option(TILTH_TEST_UNITY_BUILD "Compile the test files as two unity translation units" ON)
+if(TILTH_TEST_UNITY_BUILD)
+  set_target_properties(tilth-tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 16)
+  set_source_files_properties(test_main.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+endif()
 target_include_directories(tilth-tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(tilth-tests PRIVATE TILTH_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 doctest_discover_tests(tilth-tests ADD_LABELS 1)
@@ -129,9 +138,13 @@ endforeach()
 add_library(tilth-header-check OBJECT EXCLUDE_FROM_ALL ${tilth_header_checks})
 target_link_libraries(tilth-header-check PRIVATE tilth::study tilth_project_flags)
 target_compile_options(tilth-header-check PRIVATE -O0)
-# Eigen precompiled, the third-party part of every file: the check is about tilth's own
-# includes, and parsing Eigen 80 times would double the suite's time.
-target_precompile_headers(tilth-header-check PRIVATE <Eigen/Dense> <Eigen/Geometry>)
+# The third-party headers precompiled (Eigen, Boost.Units, Boost.Math's distributions): the
+# check is about tilth's own includes, and parsing those 100 times would dominate the suite
+# (a header that includes Boost.Math's distributions took 17.6 s to check without them, Eigen
+# alone precompiled).
+target_precompile_headers(tilth-header-check PRIVATE <Eigen/Dense> <Eigen/Geometry> <boost/units/quantity.hpp>
+                          <boost/units/systems/si.hpp> <boost/math/distributions/students_t.hpp>
+                          <boost/math/distributions/fisher_f.hpp> <boost/math/distributions/normal.hpp>)
 cmake_host_system_information(RESULT tilth_build_cores QUERY NUMBER_OF_LOGICAL_CORES)
 add_test(NAME headers.self_contained
          COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target tilth-header-check --parallel ${tilth_build_cores})

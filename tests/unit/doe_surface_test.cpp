@@ -19,7 +19,7 @@
 #include "tilth/io/csv_table.hpp"
 
 namespace {
-const std::string data_dir = TILTH_TEST_DATA_DIR;
+const std::string surface_data_dir = TILTH_TEST_DATA_DIR;
 
 struct printed {
   double ss;
@@ -31,7 +31,7 @@ struct printed {
 TEST_SUITE("unit") {
   TEST_CASE(
       "Box-Behnken worked example (Myers & Montgomery Ex. 7.5): ANOVA with lack of fit and pure error as printed") {
-    const auto t = tilth::io::csv_table::read(data_dir + "/bbd_viscosity_myers_montgomery_ex7_5.csv");
+    const auto t = tilth::io::csv_table::read(surface_data_dir + "/bbd_viscosity_myers_montgomery_ex7_5.csv");
     REQUIRE(t.rows() == 15);
     Eigen::MatrixXd d(15, 3);
     Eigen::VectorXd y(15);

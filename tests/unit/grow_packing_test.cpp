@@ -10,7 +10,7 @@
 
 namespace {
 
-double worst_overlap(const std::vector<tilth::placed_sphere>& s) {
+double worst_pair_overlap(const std::vector<tilth::placed_sphere>& s) {
   double worst = -1.0;
   for (std::size_t a = 0; a < s.size(); ++a)
     for (std::size_t b = a + 1; b < s.size(); ++b)
@@ -43,7 +43,7 @@ TEST_SUITE("unit") {
       REQUIRE(r.spheres.size() == radii.size());
       CHECK(fraction_of(r.spheres, region) == doctest::Approx(target).epsilon(0.02));
       CHECK(r.solid_fraction == doctest::Approx(fraction_of(r.spheres, region)));
-      CHECK(worst_overlap(r.spheres) < 0.0);  // every pair apart
+      CHECK(worst_pair_overlap(r.spheres) < 0.0);  // every pair apart
       CHECK(r.largest_overlap <= 0.0);
       for (std::size_t k = 0; k < radii.size(); ++k) {
         const auto& s = r.spheres[k];

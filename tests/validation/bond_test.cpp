@@ -2,23 +2,27 @@
 // analytic displacement or angle within 1 %; a rigidly turning pair carries its bond forces
 // along unchanged; the axial vibration frequency is sqrt(S_n A / m*) within 1 %; a bonded
 // chain deflects under its weight like an Euler-Bernoulli cantilever within 10 %; the time
-// step is checked against the stiffest bond; bad parameters are refused.
+// step is checked against the stiffest bond; bad parameters are refused; the threaded update
+// gives the same bytes on any thread count.
 #include <doctest/doctest.h>
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <cstring>
 #include <numbers>
+#include <tuple>
 
 #include "tilth/bond/parallel_bonds.hpp"
 #include "tilth/contact/hertz_mindlin.hpp"
 #include "tilth/contact/hertz_mindlin_jkr.hpp"
+#include "tilth/core/random_stream.hpp"
 #include "tilth/neighbour/brute_force.hpp"
 #include "tilth/scenario/bond_rig.hpp"
 #include "tilth/simulation.hpp"
 
 namespace {
 
-constexpr double pi = std::numbers::pi;
+using std::numbers::pi;
 
 tilth::bond_parameters family(double sigma_c = 1e6, double tau_c = 2e5) {
   tilth::bond_parameters f;
@@ -147,7 +151,7 @@ TEST_SUITE("validation") {
         }
         rig.step(bonds);
       }
-      const tilth::bond& after = bonds.bonds()[0];
+      const tilth::bond after = bonds.bonds()[0];
       REQUIRE(after.family == 0);
       CHECK(after.normal_force == doctest::Approx(before.normal_force).epsilon(1e-9));
       CHECK(after.shear_force.norm() == doctest::Approx(before.shear_force.norm()).epsilon(1e-6));
@@ -320,6 +324,73 @@ TEST_SUITE("validation") {
       }());
     } catch (const tilth::parameter_error& e) {
       CHECK(std::string(e.what()).find("critical_normal_stress") != std::string::npos);
+    }
+  }
+
+  TEST_CASE("bonds on 1, 2 and 3 threads give the same bytes, breaks included") {
+    // A jittered lattice of 12^3 spheres, bonded to their neighbours (over 4,000 bonds: several
+    // chunks of bonds and of spheres), moving at random so that some bonds break along the way.
+    struct threaded_rig {  // the BondModel's view of a simulation, with a thread count
+      tilth::particle_store p;
+      tilth::simulation_settings s;
+      double t = 0.0;
+      std::uint64_t steps = 0;
+      tilth::particle_store& particles() { return p; }
+      [[nodiscard]] double time() const { return t; }
+      [[nodiscard]] std::uint64_t step_count() const { return steps; }
+      [[nodiscard]] double time_step() const { return s.time_step; }
+      [[nodiscard]] const tilth::simulation_settings& settings() const { return s; }
+    };
+    const double r = 1e-3;
+    auto run = [&](int threads) {
+      tilth::bond_table table(1);
+      table.set(0, 0, family(3e5, 1.5e5));
+      tilth::bond_settings settings;
+      settings.min_steps_per_period = settings.warn_steps_per_period = 1e-300;
+      tilth::parallel_bonds bonds(table, settings);
+      threaded_rig rig;
+      rig.s.time_step = 1e-6;
+      rig.s.threads = threads;
+      tilth::random_stream random(7);
+      for (int z = 0; z < 12; ++z)
+        for (int y = 0; y < 12; ++y)
+          for (int x = 0; x < 12; ++x) {
+            const tilth::vec3 jitter(random.uniform(-1e-5, 1e-5), random.uniform(-1e-5, 1e-5),
+                                     random.uniform(-1e-5, 1e-5));
+            const auto i = rig.p.add_sphere({2.05 * r * tilth::vec3(x, y, z) + jitter, r, 0}, 1000.0);
+            rig.p.velocity[i] =
+                tilth::vec3(random.uniform(-0.05, 0.05), random.uniform(-0.05, 0.05), random.uniform(-0.05, 0.05));
+            rig.p.angular_velocity[i] =
+                tilth::vec3(random.uniform(-50, 50), random.uniform(-50, 50), random.uniform(-50, 50));
+          }
+      bonds.form_now(rig);
+      for (int k = 0; k < 400; ++k) {
+        for (std::size_t i = 0; i < rig.p.size(); ++i) {
+          rig.p.position[i] += rig.s.time_step * rig.p.velocity[i];
+          rig.p.force[i] = rig.p.torque[i] = tilth::vec3::Zero();
+        }
+        rig.t += rig.s.time_step;
+        ++rig.steps;
+        bonds.add_forces(rig);
+      }
+      return std::make_tuple(rig.p.force, rig.p.torque, bonds.bonds(), bonds.break_events().size());
+    };
+    const auto [force1, torque1, bonds1, breaks1] = run(1);
+    REQUIRE(bonds1.size() > 4000);
+    MESSAGE(bonds1.size() << " bonds, " << breaks1 << " broken");
+    CHECK(breaks1 > 0);
+    CHECK(breaks1 < bonds1.size());
+    for (int threads : {2, 3}) {
+      CAPTURE(threads);
+      const auto [force, torque, bonds, breaks] = run(threads);
+      CHECK(breaks == breaks1);
+      CHECK(std::memcmp(force.data(), force1.data(), force.size() * sizeof force[0]) == 0);
+      CHECK(std::memcmp(torque.data(), torque1.data(), torque.size() * sizeof torque[0]) == 0);
+      bool same = bonds.size() == bonds1.size();
+      for (std::size_t k = 0; same && k < bonds.size(); ++k)
+        same = bonds[k].family == bonds1[k].family && bonds[k].normal_force == bonds1[k].normal_force &&
+               bonds[k].shear_force == bonds1[k].shear_force && bonds[k].bending_moment == bonds1[k].bending_moment;
+      CHECK(same);
     }
   }
 

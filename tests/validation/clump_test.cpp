@@ -19,7 +19,7 @@
 
 namespace {
 
-constexpr double pi = std::numbers::pi;
+using std::numbers::pi;
 using sim_type = tilth::simulation<tilth::hertz_mindlin, tilth::no_bonds, tilth::velocity_verlet, tilth::brute_force>;
 
 tilth::clump_template dumbbell(double r, double d, int axis = 0) {

@@ -19,7 +19,7 @@
 
 namespace {
 
-constexpr double pi = std::numbers::pi;
+using std::numbers::pi;
 
 struct jkr_case {
   const char* name;

@@ -22,6 +22,14 @@
 //   -2 zeta sqrt(m* S_n A) v_n, -2 zeta sqrt(m* S_t A) v_t, and the same on the moments with
 //   I* = I_i I_j / (I_i + I_j); they are not part of the stored (breaking) state.
 // Bond indices follow the engine's spatial reordering (renumber).
+//
+// Speed (docs/performance.md): the intact bonds are kept as structure of arrays and updated in
+// lane form (bond/bond_lanes.hpp), on the simulation's threads in two passes with no atomics:
+// the bonds in chunks, each writing the forces for its two ends into its own slots; then the
+// spheres in chunks, each summing its bonds' slots in bond order. Every sum runs in the same
+// order whatever the thread count, so the result does not depend on it. A step without a break
+// costs one pass over the failure masks; a break compacts the arrays (bonds() still lists every
+// bond formed, in formation order).
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -32,7 +40,9 @@
 #include <unordered_map>
 #include <vector>
 
+#include "tilth/bond/bond_lanes.hpp"
 #include "tilth/bond/bond_table.hpp"
+#include "tilth/core/chunk_schedule.hpp"
 #include "tilth/core/errors.hpp"
 #include "tilth/core/parameter_checks.hpp"
 #include "tilth/core/particle_store.hpp"
@@ -87,21 +97,41 @@ class parallel_bonds {
   // ---- BondModel concept ----------------------------------------------------------------
   template <class Simulation>
   void add_forces(Simulation& sim) {
-    particle_store& p = sim.particles();
     if (!formed_ && sim.time() >= settings_.formation_time * (1.0 - 1e-12)) form_now(sim);
     if (!formed_) return;
     const bool moved = sim.step_count() != last_step_;  // the first evaluation of a run has no motion
     last_step_ = sim.step_count();
-    const double dt = moved ? sim.time_step() : 0.0;
-    std::size_t broken = 0;
-    for (bond& b : bonds_) {
-      if (b.family < 0) continue;
-      if (update(b, p, dt, sim.time())) ++broken;
-    }
-    if (broken) {
-      intact_ -= broken;
-      series_.push_back({sim.time(), intact_});
-    }
+    int threads = 1;
+    if constexpr (requires { sim.settings().threads; }) threads = std::max(1, sim.settings().threads);
+    detail::bond_lane_settings lanes;
+    lanes.time_step = moved ? sim.time_step() : 0.0;
+    lanes.signed_tension = settings_.normal_stress == bond_settings::stress::tension_signed ? 1.0 : 0.0;
+    particle_store& p = sim.particles();
+    const std::size_t count = live_.size();
+    output_.resize(count);
+    const std::size_t bond_chunks = (count + bonds_per_chunk - 1) / bonds_per_chunk;
+    schedule_.run(threads, bond_chunks, [&](std::size_t c) {
+      const std::size_t end = std::min(count, (c + 1) * bonds_per_chunk);
+      detail::bond_motion motion;
+      for (std::size_t first = c * bonds_per_chunk; first < end; first += detail::bond_batch) {
+        const std::size_t n = std::min(detail::bond_batch, end - first);
+        gather(p, first, n, motion);
+        if (moved)
+          damped_ ? detail::update_bond_lanes<true, true>(live_, motion, output_, first, n, lanes)
+                  : detail::update_bond_lanes<true, false>(live_, motion, output_, first, n, lanes);
+        else
+          damped_ ? detail::update_bond_lanes<false, true>(live_, motion, output_, first, n, lanes)
+                  : detail::update_bond_lanes<false, false>(live_, motion, output_, first, n, lanes);
+      }
+    });
+    const std::size_t spheres = end_start_.empty() ? 0 : end_start_.size() - 1;
+    schedule_.run(threads, (spheres + spheres_per_chunk - 1) / spheres_per_chunk, [&](std::size_t c) {
+      apply(p, c * spheres_per_chunk, std::min(spheres, (c + 1) * spheres_per_chunk));
+    });
+    double any = 0.0;
+    const double* broken = output_.broken.data();
+    for (std::size_t k = 0; k < count; ++k) any += broken[k];
+    if (any > 0.0) record_breaks(p, sim.time());
   }
 
   /// Forms the bonds now (once); checks the time step against the bonds' natural periods.
@@ -114,32 +144,39 @@ class parallel_bonds {
     find_bonds(p);
     formed_ = true;
     last_step_ = sim.step_count();
-    intact_ = bonds_.size();
-    series_.push_back({sim.time(), intact_});
+    series_.push_back({sim.time(), live_.size()});
     check_time_step(p, sim.time_step());
   }
 
   /// The sphere with old index k is now new_index[k].
   void renumber(const std::vector<std::uint32_t>& new_index) {
-    for (bond& b : bonds_) {
+    for (std::size_t k = 0; k < live_.size(); ++k) {
+      live_.i[k] = new_index[live_.i[k]];
+      live_.j[k] = new_index[live_.j[k]];
+    }
+    for (bond& b : broken_) {
       b.i = new_index[b.i];
       b.j = new_index[b.j];
     }
+    index_ends(new_index.size());
   }
 
   // ---- observing ------------------------------------------------------------------------
   [[nodiscard]] bool formed() const noexcept { return formed_; }
-  [[nodiscard]] const std::vector<bond>& bonds() const noexcept { return bonds_; }  ///< family < 0: broken
-  [[nodiscard]] std::size_t intact_count() const noexcept { return intact_; }
+  /// Every bond formed, in formation order, as it is now (family < 0: broken, with its state at
+  /// the break). A copy: the model keeps its bonds in another layout.
+  [[nodiscard]] std::vector<bond> bonds() const {
+    std::vector<bond> all(formed_family_.size());
+    for (std::size_t k = 0; k < live_.size(); ++k) all[live_.formed_index[k]] = bond_at(k);
+    for (std::size_t k = 0; k < broken_.size(); ++k) all[broken_index_[k]] = broken_[k];
+    return all;
+  }
+  [[nodiscard]] std::size_t intact_count() const noexcept { return live_.size(); }
   [[nodiscard]] std::size_t intact_count(int family) const {
-    std::size_t n = 0;
-    for (const bond& b : bonds_) n += b.family == family ? 1 : 0;
-    return n;
+    return static_cast<std::size_t>(std::count(live_.family.begin(), live_.family.end(), family));
   }
   [[nodiscard]] std::size_t formed_count(int family) const {
-    std::size_t n = 0;
-    for (std::size_t k = 0; k < bonds_.size(); ++k) n += formed_family_[k] == family ? 1 : 0;
-    return n;
+    return static_cast<std::size_t>(std::count(formed_family_.begin(), formed_family_.end(), family));
   }
   [[nodiscard]] const std::vector<bond_break_event>& break_events() const noexcept { return events_; }
   /// (time, intact bonds) at formation and after every step with a break.
@@ -173,7 +210,11 @@ class parallel_bonds {
     const double m = settings_.contact_radius_multiplier;
     double largest = 0.0;
     for (std::size_t k = 0; k < n; ++k) largest = std::max(largest, p.radius[k]);
-    if (n < 2 || !(largest > 0.0)) return;
+    std::vector<bond> formed;
+    if (n < 2 || !(largest > 0.0)) {
+      index_ends(n);
+      return;
+    }
     // Uniform grid, cell = the longest bond reach: each pair is in the same or a neighbouring cell.
     const double cell = 2.0 * m * largest;
     auto key_of = [&](const vec3& x) {
@@ -210,21 +251,167 @@ class parallel_bonds {
               b.area = std::numbers::pi * b.radius * b.radius;
               b.polar_moment = 0.5 * std::numbers::pi * std::pow(b.radius, 4);
               b.normal = d / distance;
-              bonds_.push_back(b);
+              formed.push_back(b);
             }
           }
     }
     // Deterministic order whatever the hash map did: by (i, j).
-    std::sort(bonds_.begin(), bonds_.end(),
+    std::sort(formed.begin(), formed.end(),
               [](const bond& a, const bond& b) { return a.i != b.i ? a.i < b.i : a.j < b.j; });
+    if (formed.size() > std::numeric_limits<std::uint32_t>::max() / 2)
+      throw parameter_error("bonds formed", formed.size(), "[0, 2^31): bond ends are 32-bit slots");
     formed_family_.clear();
-    for (const bond& b : bonds_) formed_family_.push_back(b.family);
+    for (const bond& b : formed) formed_family_.push_back(b.family);
+    live_.for_each_array([&](auto& v) { v.resize(formed.size()); });
+    damped_ = false;
+    for (std::size_t k = 0; k < formed.size(); ++k) {
+      const bond& b = formed[k];
+      const bond_parameters& f = table_.parameters(b.family);
+      const double inertia_area = 0.5 * b.polar_moment;
+      const double m = 1.0 / (p.inverse_mass[b.i] + p.inverse_mass[b.j]);
+      const double inertia = 1.0 / (p.inverse_moment_of_inertia[b.i] + p.inverse_moment_of_inertia[b.j]);
+      const double z = 2.0 * f.damping_ratio;
+      damped_ = damped_ || f.damping_ratio > 0.0;
+      live_.i[k] = b.i;
+      live_.j[k] = b.j;
+      live_.formed_index[k] = static_cast<std::uint32_t>(k);
+      live_.family[k] = b.family;
+      live_.radius[k] = b.radius;
+      live_.lever_fraction[k] = p.radius[b.i] / (p.radius[b.i] + p.radius[b.j]);
+      live_.axial_stiffness[k] = f.normal_stiffness_per_area * b.area;
+      live_.shear_stiffness[k] = f.shear_stiffness_per_area * b.area;
+      live_.twist_stiffness[k] = f.shear_stiffness_per_area * b.polar_moment;
+      live_.bending_stiffness[k] = f.normal_stiffness_per_area * inertia_area;
+      live_.inverse_area[k] = 1.0 / b.area;
+      live_.radius_over_inertia[k] = b.radius / inertia_area;
+      live_.radius_over_polar[k] = b.radius / b.polar_moment;
+      live_.normal_strength[k] = f.critical_normal_stress;
+      live_.shear_strength[k] = f.critical_shear_stress;
+      live_.axial_damping[k] = z * std::sqrt(m * live_.axial_stiffness[k]);
+      live_.shear_damping[k] = z * std::sqrt(m * live_.shear_stiffness[k]);
+      live_.twist_damping[k] = z * std::sqrt(inertia * live_.twist_stiffness[k]);
+      live_.bending_damping[k] = z * std::sqrt(inertia * live_.bending_stiffness[k]);
+      live_.normal_force[k] = live_.twist_moment[k] = 0.0;
+      live_.shear_x[k] = live_.shear_y[k] = live_.shear_z[k] = 0.0;
+      live_.bending_x[k] = live_.bending_y[k] = live_.bending_z[k] = 0.0;
+      live_.normal_x[k] = b.normal[0];
+      live_.normal_y[k] = b.normal[1];
+      live_.normal_z[k] = b.normal[2];
+    }
+    index_ends(n);
+  }
+
+  /// The intact bond in slot k, in the public layout.
+  [[nodiscard]] bond bond_at(std::size_t k) const {
+    bond b;
+    b.i = live_.i[k];
+    b.j = live_.j[k];
+    b.family = live_.family[k];
+    b.radius = live_.radius[k];
+    b.area = std::numbers::pi * b.radius * b.radius;
+    b.polar_moment = 0.5 * std::numbers::pi * std::pow(b.radius, 4);
+    b.normal_force = live_.normal_force[k];
+    b.shear_force = vec3(live_.shear_x[k], live_.shear_y[k], live_.shear_z[k]);
+    b.twist_moment = live_.twist_moment[k];
+    b.bending_moment = vec3(live_.bending_x[k], live_.bending_y[k], live_.bending_z[k]);
+    b.normal = vec3(live_.normal_x[k], live_.normal_y[k], live_.normal_z[k]);
+    return b;
+  }
+
+  /// Each sphere's bond ends, in bond order (the order of the sums in apply).
+  void index_ends(std::size_t spheres) {
+    end_start_.assign(spheres + 1, 0);
+    for (std::size_t k = 0; k < live_.size(); ++k) {
+      ++end_start_[live_.i[k] + 1];
+      ++end_start_[live_.j[k] + 1];
+    }
+    for (std::size_t s = 0; s < spheres; ++s) end_start_[s + 1] += end_start_[s];
+    end_slot_.resize(2 * live_.size());
+    std::vector<std::uint32_t> fill(end_start_.begin(), end_start_.end() - 1);
+    for (std::size_t k = 0; k < live_.size(); ++k) {
+      end_slot_[fill[live_.i[k]]++] = static_cast<std::uint32_t>(k);
+      end_slot_[fill[live_.j[k]]++] = static_cast<std::uint32_t>(live_.size() + k);
+    }
+  }
+
+  /// The batch's relative motion, lane k from bond first + k.
+  void gather(const particle_store& p, std::size_t first, std::size_t n, detail::bond_motion& m) const {
+    const vec3* x = p.position.data();
+    const vec3* v = p.velocity.data();
+    const vec3* w = p.angular_velocity.data();
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::uint32_t i = live_.i[first + k], j = live_.j[first + k];
+      m.dx[k] = x[i][0] - x[j][0];
+      m.dy[k] = x[i][1] - x[j][1];
+      m.dz[k] = x[i][2] - x[j][2];
+      m.vx[k] = v[i][0] - v[j][0];
+      m.vy[k] = v[i][1] - v[j][1];
+      m.vz[k] = v[i][2] - v[j][2];
+      m.wix[k] = w[i][0];
+      m.wiy[k] = w[i][1];
+      m.wiz[k] = w[i][2];
+      m.wjx[k] = w[j][0];
+      m.wjy[k] = w[j][1];
+      m.wjz[k] = w[j][2];
+    }
+  }
+
+  /// Adds the bonds' forces and torques to spheres [begin, end), each in bond order.
+  void apply(particle_store& p, std::size_t begin, std::size_t end) const {
+    const detail::bond_output& o = output_;
+    const double *fx = o.force_x.data(), *fy = o.force_y.data(), *fz = o.force_z.data();
+    const double *tx = o.torque_x.data(), *ty = o.torque_y.data(), *tz = o.torque_z.data();
+    for (std::size_t s = begin; s < end; ++s) {
+      vec3& force = p.force[s];
+      vec3& torque = p.torque[s];
+      for (std::uint32_t e = end_start_[s]; e < end_start_[s + 1]; ++e) {
+        const std::uint32_t slot = end_slot_[e];
+        force += vec3(fx[slot], fy[slot], fz[slot]);
+        torque += vec3(tx[slot], ty[slot], tz[slot]);
+      }
+    }
+  }
+
+  /// Logs this step's breaks and removes the broken bonds from the live arrays.
+  void record_breaks(const particle_store& p, double time) {
+    std::size_t kept = 0;
+    for (std::size_t k = 0; k < live_.size(); ++k) {
+      if (output_.broken[k] == 0.0) {
+        if (kept != k) live_.for_each_array([&](auto& v) { v[kept] = v[k]; });
+        ++kept;
+        continue;
+      }
+      const bond_parameters& f = table_.parameters(live_.family[k]);
+      bond b = bond_at(k);
+      const double sigma = output_.normal_stress[k], tau = output_.shear_stress[k];
+      bond_break_event e;
+      e.time = time;
+      const vec3 d = p.position[b.i] - p.position[b.j];
+      e.position = p.position[b.j] + (1.0 - live_.lever_fraction[k]) * d;
+      // Both at once: the criterion exceeded by the larger fraction names the mode.
+      const bool tension_fails = sigma >= f.critical_normal_stress, shear_fails = tau >= f.critical_shear_stress;
+      e.mode = tension_fails && (!shear_fails || sigma / f.critical_normal_stress >= tau / f.critical_shear_stress)
+                   ? bond_failure::tension
+                   : bond_failure::shear;
+      e.family = b.family;
+      e.id_i = p.id[b.i];
+      e.id_j = p.id[b.j];
+      e.normal_stress = sigma;
+      e.shear_stress = tau;
+      events_.push_back(e);
+      b.family = -1 - b.family;  // broken, the family still recoverable
+      broken_.push_back(b);
+      broken_index_.push_back(live_.formed_index[k]);
+    }
+    live_.for_each_array([&](auto& v) { v.resize(kept); });
+    index_ends(end_start_.size() - 1);
+    series_.push_back({time, live_.size()});
   }
 
   void check_time_step(const particle_store& p, double dt) {
     shortest_period_ = std::numeric_limits<double>::infinity();
-    for (const bond& b : bonds_) shortest_period_ = std::min(shortest_period_, bond_period(p, b));
-    if (bonds_.empty()) return;
+    for (const bond& b : bonds()) shortest_period_ = std::min(shortest_period_, bond_period(p, b));
+    if (live_.size() == 0) return;
     if (dt > shortest_period_ / settings_.min_steps_per_period)
       throw parameter_error("time_step", dt,
                             "(0, " + detail::format_number(shortest_period_ / settings_.min_steps_per_period) +
@@ -237,107 +424,22 @@ class parallel_bonds {
                           detail::format_number(settings_.warn_steps_per_period) + ")");
   }
 
-  /// Rotates v by the rotation that takes unit a to unit b (Rodrigues; identity if a = b).
-  static vec3 rotate_between(const vec3& v, const vec3& a, const vec3& b) {
-    const vec3 axis = a.cross(b);
-    const double s = axis.norm(), c = a.dot(b);
-    if (!(s > 1e-300)) return v;
-    const vec3 k = axis / s;
-    return v * c + k.cross(v) * s + k * (k.dot(v) * (1.0 - c));
-  }
-  static vec3 rotate_about(const vec3& v, const vec3& unit_axis, double angle) {
-    if (angle == 0.0) return v;
-    const double c = std::cos(angle), s = std::sin(angle);
-    return v * c + unit_axis.cross(v) * s + unit_axis * (unit_axis.dot(v) * (1.0 - c));
-  }
-
-  /// Updates one bond and applies its forces; returns true when it breaks.
-  bool update(bond& b, particle_store& p, double dt, double time) {
-    const bond_parameters& f = table_.parameters(b.family);
-    const std::uint32_t i = b.i, j = b.j;
-    const vec3 d = p.position[i] - p.position[j];
-    const double distance = d.norm();
-    const vec3 n = d / distance;
-    // The step's motion is resolved in the mid-step frame (second order: a pair that only turns
-    // is not stretched); the stored vectors live in the current tangent plane.
-    const vec3 mid = dt > 0.0 ? vec3((b.normal + n).normalized()) : n;
-    const double lever_i = distance * p.radius[i] / (p.radius[i] + p.radius[j]);
-    const double lever_j = distance - lever_i;
-    const vec3 wi = p.angular_velocity[i], wj = p.angular_velocity[j];
-    const vec3 v_rel = p.velocity[i] - p.velocity[j];
-    const double v_n = v_rel.dot(mid);
-    const vec3 v_t = v_rel - v_n * mid + mid.cross(lever_i * wi + lever_j * wj);
-    const vec3 w_rel = wi - wj;
-    const double w_n = w_rel.dot(mid);
-    const vec3 w_t = w_rel - w_n * mid;
-    if (dt > 0.0) {
-      // Turn the stored tangential vectors with the pair, then increment.
-      const double spin = 0.5 * (wi + wj).dot(mid) * dt;
-      b.shear_force = rotate_about(rotate_between(b.shear_force, b.normal, n), n, spin);
-      b.bending_moment = rotate_about(rotate_between(b.bending_moment, b.normal, n), n, spin);
-      b.shear_force -= b.shear_force.dot(n) * n;
-      b.bending_moment -= b.bending_moment.dot(n) * n;
-      const double inertia_area = 0.5 * b.polar_moment;
-      b.normal_force -= f.normal_stiffness_per_area * b.area * v_n * dt;
-      b.shear_force -= (f.shear_stiffness_per_area * b.area * dt) * v_t;
-      b.twist_moment -= f.shear_stiffness_per_area * b.polar_moment * w_n * dt;
-      b.bending_moment -= (f.normal_stiffness_per_area * inertia_area * dt) * w_t;
-      b.shear_force -= b.shear_force.dot(n) * n;
-      b.bending_moment -= b.bending_moment.dot(n) * n;
-      b.normal = n;
-    }
-    // Failure.
-    const double inertia_area = 0.5 * b.polar_moment;
-    const double axial =
-        settings_.normal_stress == bond_settings::stress::magnitude ? std::abs(b.normal_force) : -b.normal_force;
-    const double sigma = axial / b.area + b.bending_moment.norm() * b.radius / inertia_area;
-    const double tau = b.shear_force.norm() / b.area + std::abs(b.twist_moment) * b.radius / b.polar_moment;
-    const bool tension_fails = sigma >= f.critical_normal_stress, shear_fails = tau >= f.critical_shear_stress;
-    if (tension_fails || shear_fails) {
-      bond_break_event e;
-      e.time = time;
-      e.position = p.position[j] + lever_j * n;
-      // Both at once: the criterion exceeded by the larger fraction names the mode.
-      e.mode = tension_fails && (!shear_fails || sigma / f.critical_normal_stress >= tau / f.critical_shear_stress)
-                   ? bond_failure::tension
-                   : bond_failure::shear;
-      e.family = b.family;
-      e.id_i = p.id[i];
-      e.id_j = p.id[j];
-      e.normal_stress = sigma;
-      e.shear_stress = tau;
-      events_.push_back(e);
-      b.family = -1 - b.family;  // broken, the family still recoverable
-      return true;
-    }
-    vec3 force = b.normal_force * n + b.shear_force;
-    vec3 twist = b.twist_moment * n;
-    vec3 bending = b.bending_moment;
-    if (f.damping_ratio > 0.0) {
-      const double m = 1.0 / (p.inverse_mass[i] + p.inverse_mass[j]);
-      const double inertia = 1.0 / (p.inverse_moment_of_inertia[i] + p.inverse_moment_of_inertia[j]);
-      const double z = 2.0 * f.damping_ratio;
-      force -= z * std::sqrt(m * f.normal_stiffness_per_area * b.area) * v_n * n +
-               z * std::sqrt(m * f.shear_stiffness_per_area * b.area) * v_t;
-      twist -= z * std::sqrt(inertia * f.shear_stiffness_per_area * b.polar_moment) * w_n * n;
-      bending -= z * std::sqrt(inertia * f.normal_stiffness_per_area * inertia_area) * w_t;
-    }
-    const vec3 shear = force - force.dot(n) * n;
-    p.force[i] += force;
-    p.force[j] -= force;
-    p.torque[i] += -lever_i * n.cross(shear) + twist + bending;
-    p.torque[j] += -lever_j * n.cross(shear) - twist - bending;
-    return false;
-  }
+  static constexpr std::size_t bonds_per_chunk = 16 * detail::bond_batch;
+  static constexpr std::size_t spheres_per_chunk = 1024;
 
   bond_table table_;
   bond_settings settings_;
-  std::vector<bond> bonds_;
+  detail::bond_arrays live_;                         ///< the intact bonds
+  detail::bond_output output_;                       ///< their forces of the last evaluation
+  std::vector<std::uint32_t> end_start_, end_slot_;  ///< per sphere, its bond-end slots (bond_output)
+  std::vector<bond> broken_;                         ///< the broken bonds, as they were at the break
+  std::vector<std::uint32_t> broken_index_;          ///< their formation indices
   std::vector<std::int32_t> formed_family_;
+  chunk_schedule schedule_;
+  bool damped_ = false;
   std::vector<bond_break_event> events_;
   std::vector<std::pair<double, std::size_t>> series_;
   std::vector<std::string> warnings_;
-  std::size_t intact_ = 0;
   bool formed_ = false;
   std::uint64_t last_step_ = std::numeric_limits<std::uint64_t>::max();
   double shortest_period_ = std::numeric_limits<double>::infinity();

@@ -151,16 +151,19 @@ inline critical_point critical_load(const std::vector<straw_compression_point>& 
   return {smooth[best], curve[best].displacement, false};
 }
 
-inline straw_compression_result run_straw_compression(const straw_compression_setup& s) {
+/// The compression test, set up: the segment, bonded, between the plates, the top plate moving.
+/// run_straw_compression runs it; tilth-bench-bonded times its steps.
+struct straw_compression_rig {
+  using simulation_type = simulation<hertz_mindlin, parallel_bonds, velocity_verlet, verlet_list<linked_cell>>;
+  straw_layout layout;
+  simulation_type sim;
+  std::size_t top_plate = 0;  ///< the moving plate's wall index
+  double bond_period = 0.0;   ///< s, the stiffest bond's natural period
+};
+
+inline straw_compression_rig make_straw_compression(const straw_compression_setup& s) {
   s.validate();
-  const auto clock_start = std::chrono::steady_clock::now();
-  straw_compression_result out;
-  const straw_layout layout = build_straw_layout(s.geometry);
-  out.skin = layout.skin;
-  out.pulp_large = layout.pulp_large;
-  out.pulp_small = layout.pulp_small;
-  out.pulp_solid_fraction = layout.pulp_solid_fraction;
-  out.height = layout.height;
+  straw_layout layout = build_straw_layout(s.geometry);
   straw_material_parameters material_values = s.materials;
   if (!s.rolling_friction_between_straw_spheres)
     for (auto* pair : {&material_values.skin_skin, &material_values.skin_pulp, &material_values.pulp_pulp})
@@ -178,7 +181,7 @@ inline straw_compression_result run_straw_compression(const straw_compression_se
   auto material_of = [&](const straw_sphere& x) { return x.kind == straw_sphere_kind::skin ? m.skin : m.pulp; };
 
   // The bonds' natural periods, from a dry formation.
-  double dt = s.time_step;
+  double dt = s.time_step, bond_period = 0.0;
   {
     bond_settings dry = bs;
     dry.min_steps_per_period = dry.warn_steps_per_period = 1e-300;
@@ -189,7 +192,7 @@ inline straw_compression_result run_straw_compression(const straw_compression_se
     probe.form_now(rig);
     double shortest = std::numeric_limits<double>::infinity();
     for (const bond& b : probe.bonds()) shortest = std::min(shortest, probe.bond_period(rig.particles(), b));
-    out.bond_period = shortest;
+    bond_period = shortest;
     if (dt == 0.0) dt = shortest / s.steps_per_bond_period;
     if (dt > shortest / s.min_steps_per_bond_period * (1.0 + 1e-12) && !s.allow_unconverged_step)
       throw parameter_error(
@@ -214,20 +217,40 @@ inline straw_compression_result run_straw_compression(const straw_compression_se
     probe.add_wall(plane::through(vec3::Zero(), vec3::UnitZ(), m.steel));
     settings.time_step = dt = std::min(dt, probe.stable_time_step());
   }
-  out.time_step = dt;
-  using sim_type = simulation<hertz_mindlin, parallel_bonds, velocity_verlet, verlet_list<linked_cell>>;
+  using sim_type = straw_compression_rig::simulation_type;
   constant_torque rolling;
   rolling.integration =
       s.implicit_rolling_friction ? constant_torque::scheme::implicit : constant_torque::scheme::explicit_torque;
   rolling.anti_reversal_limiter = s.rolling_friction_limiter;
   rolling.limiter_contacts = s.rolling_limiter_contacts;
-  sim_type sim(m.table, settings, hertz_mindlin(hertz{}, mindlin{}, rolling),
-               verlet_list<linked_cell>(0.1 * s.geometry.pulp_small_radius), parallel_bonds(table, bs));
-  for (const auto& x : layout.spheres) sim.add_sphere({x.position, x.radius, material_of(x)});
+  straw_compression_rig rig{
+      std::move(layout),
+      sim_type(m.table, settings, hertz_mindlin(hertz{}, mindlin{}, rolling),
+               verlet_list<linked_cell>(0.1 * s.geometry.pulp_small_radius), parallel_bonds(table, bs)),
+      0, bond_period};
+  auto& sim = rig.sim;
+  for (const auto& x : rig.layout.spheres) sim.add_sphere({x.position, x.radius, material_of(x)});
   sim.add_wall(plane::through(vec3::Zero(), vec3::UnitZ(), m.steel));
-  const std::size_t top = sim.add_wall(plane::through(vec3(0, 0, layout.height), -vec3::UnitZ(), m.steel));
-  sim.set_wall_motion(top, [v = s.plate_speed](double) { return vec3(0, 0, -v); });
+  rig.top_plate = sim.add_wall(plane::through(vec3(0, 0, rig.layout.height), -vec3::UnitZ(), m.steel));
+  sim.set_wall_motion(rig.top_plate, [v = s.plate_speed](double) { return vec3(0, 0, -v); });
   sim.bonds().form_now(sim);
+  return rig;
+}
+
+inline straw_compression_result run_straw_compression(const straw_compression_setup& s) {
+  const auto clock_start = std::chrono::steady_clock::now();
+  straw_compression_rig rig = make_straw_compression(s);
+  auto& sim = rig.sim;
+  const std::size_t top = rig.top_plate;
+  const double dt = sim.time_step();
+  straw_compression_result out;
+  out.skin = rig.layout.skin;
+  out.pulp_large = rig.layout.pulp_large;
+  out.pulp_small = rig.layout.pulp_small;
+  out.pulp_solid_fraction = rig.layout.pulp_solid_fraction;
+  out.height = rig.layout.height;
+  out.bond_period = rig.bond_period;
+  out.time_step = dt;
   out.warnings = sim.bonds().warnings();
   out.initial_state = sim.particles();
   out.initial_bonds = sim.bonds().bonds();

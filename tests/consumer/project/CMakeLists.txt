@@ -7,5 +7,9 @@ foreach(target tilth::tilth tilth::vector_flags tilth::study)
   endif()
 endforeach()
 add_executable(consumer main.cpp)
-# The physics library and the opt-in flags the lane loops want; not the study component.
-target_link_libraries(consumer PRIVATE tilth::tilth tilth::vector_flags)
+# The physics library (with the lane loops' flags); not the study component.
+target_link_libraries(consumer PRIVATE tilth::tilth)
+# A host target that keeps math errno and trapping math.
+add_executable(consumer_strict_math strict_math.cpp)
+target_link_libraries(consumer_strict_math PRIVATE tilth::tilth)
+set_target_properties(consumer_strict_math PROPERTIES TILTH_STRICT_MATH ON)

@@ -8,6 +8,12 @@
 #error "tilth::tilth pulled in process control (spawn.h)"
 #endif
 
+// tilth::tilth carries the lane loops' flags (GCC and clang define __NO_MATH_ERRNO__ under
+// -fno-math-errno); strict_math.cpp checks that a target with TILTH_STRICT_MATH does not.
+#if defined(__GNUC__) && !defined(__NO_MATH_ERRNO__)
+#error "tilth::tilth did not carry -fno-math-errno to its host"
+#endif
+
 int main() {
   tilth::material_table materials;
   const auto grain = materials.add(tilth::material::from_youngs_modulus("grain", 2500, 1e7, 0.3));
