@@ -805,7 +805,7 @@ class simulation {
         b.advance_orientation(dt);
       }
       const Eigen::Matrix3d r = b.orientation.toRotationMatrix();
-      const vec3 w = b.angular_velocity();
+      const vec3 w = b.angular_velocity(r);  // the same arithmetic as angular_velocity(), one rotation matrix fewer
       for (std::size_t k = 0; k < b.members.size(); ++k) {
         const std::uint32_t m = b.members[k];
         const vec3 arm = r * b.offsets[k];

@@ -25,7 +25,10 @@ struct rigid_body {
 
   /// w = R I^-1 R^T L for orientation q (zero moments give zero rate about that axis).
   [[nodiscard]] vec3 angular_velocity(const Eigen::Quaterniond& q) const {
-    const Eigen::Matrix3d r = q.toRotationMatrix();
+    return angular_velocity(q.toRotationMatrix());
+  }
+  /// The same from the rotation matrix of the orientation (when the caller has it already).
+  [[nodiscard]] vec3 angular_velocity(const Eigen::Matrix3d& r) const {
     const vec3 body_l = r.transpose() * angular_momentum;
     vec3 body_w;
     for (int a = 0; a < 3; ++a) body_w[a] = principal_moments[a] > 0.0 ? body_l[a] / principal_moments[a] : 0.0;
