@@ -28,7 +28,7 @@ int bonded_main(int argc, char** argv) {
   CLI::App app{"tilth-bench-bonded: the bonded straw compression as a benchmark (docs/performance.md)"};
   tilth::straw_compression_setup setup;
   std::uint64_t steps = 20000;
-  app.add_option("--steps", steps, "time steps (at least 2; the full test to 3 mm takes about 60,000)")
+  app.add_option("--steps", steps, "time steps (at least 2; the full test to 3 mm takes about 75,000)")
       ->check(CLI::Range(std::uint64_t{2}, std::uint64_t{1} << 40));
   app.add_option("--threads", setup.threads, "threads (OpenMP)")->check(CLI::Range(1, 1024));
   app.add_option("--seed", setup.geometry.seed, "the pulp packing's seed");

@@ -111,6 +111,19 @@ if(TILTH_BUILD_EXAMPLES)
                        PASS_REGULAR_EXPRESSION "\"relative_error\": -?0\\.0[0-2]")
 endif()
 
+# The bench programs answer --help and run a few steps, ending with the line compare_liggghts.sh reads.
+if(TILTH_BUILD_BENCH)
+  foreach(name settle dense bonded clumps)
+    add_test(NAME program.tilth-bench-${name}.help COMMAND tilth-bench-${name} --help)
+  endforeach()
+  add_test(NAME program.tilth-bench-bonded.run COMMAND tilth-bench-bonded --steps 20)
+  set_tests_properties(program.tilth-bench-bonded.run PROPERTIES PASS_REGULAR_EXPRESSION
+                       "bonds=[0-9]+ intact=[0-9]+.*\nparticle_steps_per_s=[0-9.e+]+ loop_s=[0-9.]+ bonds_per_particle=[0-9.]+ rss_bytes_per_particle=")
+  add_test(NAME program.tilth-bench-clumps.run COMMAND tilth-bench-clumps --n 3 --steps 20)
+  set_tests_properties(program.tilth-bench-clumps.run PROPERTIES PASS_REGULAR_EXPRESSION
+                       "N=67 clumps=27 .*\nparticle_steps_per_s=[0-9.e+]+ loop_s=[0-9.]+ coordination=")
+endif()
+
 # A wrong unit must not compile: the target is built only by this test, which expects failure.
 add_executable(compile-fail-bond-units EXCLUDE_FROM_ALL compile_fail/bond_strength_as_stiffness.cpp)
 target_link_libraries(compile-fail-bond-units PRIVATE tilth::tilth)

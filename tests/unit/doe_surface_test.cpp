@@ -96,7 +96,8 @@ TEST_SUITE("unit") {
       REQUIRE(c.standard_error.has_value());
     }
     // The actual equation predicts what the coded one does, anywhere.
-    const Eigen::Vector3d coded(0.3, -0.7, 0.9);
+    const Eigen::VectorXd coded =
+        (Eigen::VectorXd(3) << 0.3, -0.7, 0.9).finished();  // dynamic: predict() takes VectorXd
     const double temp = levels[0].to_actual(coded[0]), agit = levels[1].to_actual(coded[1]),
                  rate = levels[2].to_actual(coded[2]);
     std::map<std::string, double> b;

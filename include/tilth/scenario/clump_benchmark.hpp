@@ -7,6 +7,7 @@
 // turned at random, and fall into the open-topped box L x L. bench/liggghts/clumps.lig is the
 // same physics in LIGGGHTS (fix multisphere), its clumps inserted at random in the same block
 // (fix insert/pack): the two runs are alike in what they hold, not sphere by sphere.
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <numbers>
@@ -17,8 +18,7 @@
 #include "tilth/core/parameter_checks.hpp"
 #include "tilth/core/random_stream.hpp"
 #include "tilth/geometry/box_walls.hpp"
-#include "tilth/material/material_table.hpp"
-#include "tilth/neighbour/verlet_list.hpp"
+#include "tilth/scenario/lattice_benchmark.hpp"
 #include "tilth/simulation.hpp"
 
 namespace tilth {
@@ -31,7 +31,7 @@ struct clump_benchmark_setup {
   unsigned spatial_sort_interval = 10;  ///< neighbour builds between spatial sorts (0 = never)
 };
 
-using clump_benchmark_simulation = simulation<hertz_mindlin, no_bonds, velocity_verlet, verlet_list<linked_cell>>;
+using clump_benchmark_simulation = lattice_benchmark_simulation;
 
 /// The benchmark's two templates (members of radius 1 mm): two spheres 1 mm apart, and three
 /// on an equilateral triangle of side 1 mm.
@@ -47,21 +47,12 @@ inline clump_benchmark_simulation make_clump_benchmark(const clump_benchmark_set
   if (!(s.n >= 1 && s.n <= 200)) throw parameter_error("n", s.n, "[1, 200]");
   const double spacing = 3.4e-3, edge = s.n * spacing, height = 2.0 * edge + 2.0 * spacing;
 
-  material_table materials;
-  const material_id grain = materials.add(material::from_youngs_modulus("grain", 2500.0, 5e6, 0.3));
-  materials.set_default_interaction(0.5, 0.5, 0.1);
-
-  simulation_settings settings;
-  settings.time_step = s.time_step;
-  settings.threads = s.threads;
-  settings.spatial_sort_interval = s.spatial_sort_interval;
-  settings.gravity = vec3(0.0, 0.0, -9.81);
-  settings.domain_lower = vec3::Constant(-spacing);
-  settings.domain_upper = vec3(edge + spacing, edge + spacing, height + 4.0 * spacing);
-  // The LIGGGHTS deck's conventions (rolling_friction cdt, friction capped by |F_n|).
-  hertz_mindlin law;
-  law.rolling().form = constant_torque::convention::liggghts_cdt;
-  law.tangential().friction_load = mindlin::coulomb_load::total_normal_magnitude;
+  const material_table materials = detail::benchmark_materials();
+  const material_id grain = 0;
+  const simulation_settings settings =
+      detail::benchmark_settings(s.time_step, s.threads, s.spatial_sort_interval, vec3::Constant(-spacing),
+                                 vec3(edge + spacing, edge + spacing, height + 4.0 * spacing));
+  const hertz_mindlin law = detail::liggghts_deck_law();  // the LIGGGHTS deck's conventions
   clump_benchmark_simulation sim(materials, settings, law, verlet_list<linked_cell>(0.2e-3));
 
   box_faces faces;

@@ -33,6 +33,35 @@ struct lattice_benchmark_setup {
 
 using lattice_benchmark_simulation = simulation<hertz_mindlin, no_bonds, velocity_verlet, verlet_list<linked_cell>>;
 
+namespace detail {
+/// The benchmarks' one material (walls of the same): rho 2500, E 5e6, nu 0.3, e 0.5, mu 0.5, mu_r 0.1.
+inline material_table benchmark_materials() {
+  material_table materials;
+  materials.add(material::from_youngs_modulus("grain", 2500.0, 5e6, 0.3));
+  materials.set_default_interaction(0.5, 0.5, 0.1);
+  return materials;
+}
+/// The benchmarks' settings: the step, threads, sorting, g = 9.81 along -z and the domain.
+inline simulation_settings benchmark_settings(double time_step, int threads, unsigned sort_interval, const vec3& lower,
+                                              const vec3& upper) {
+  simulation_settings settings;
+  settings.time_step = time_step;
+  settings.threads = threads;
+  settings.spatial_sort_interval = sort_interval;
+  settings.gravity = vec3(0.0, 0.0, -9.81);
+  settings.domain_lower = lower;
+  settings.domain_upper = upper;
+  return settings;
+}
+/// Hertz-Mindlin with the LIGGGHTS decks' conventions: rolling_friction cdt, friction capped by |F_n|.
+inline hertz_mindlin liggghts_deck_law() {
+  hertz_mindlin law;
+  law.rolling().form = constant_torque::convention::liggghts_cdt;
+  law.tangential().friction_load = mindlin::coulomb_load::total_normal_magnitude;
+  return law;
+}
+}  // namespace detail
+
 inline lattice_benchmark_simulation make_lattice_benchmark(const lattice_benchmark_setup& s) {
   if (!(s.n >= 1 && s.n <= 400)) throw parameter_error("n", s.n, "[1, 400]");
   check::non_negative("velocity amplitude", s.velocity_amplitude);
@@ -42,22 +71,13 @@ inline lattice_benchmark_simulation make_lattice_benchmark(const lattice_benchma
   const double edge = s.n * spacing;
   const double height = dense ? edge : (s.n + 3) * spacing;
 
-  material_table materials;
-  const material_id grain = materials.add(material::from_youngs_modulus("grain", 2500.0, 5e6, 0.3));
-  materials.set_default_interaction(0.5, 0.5, 0.1);
-
-  simulation_settings settings;
-  settings.time_step = s.time_step;
-  settings.threads = s.threads;
-  settings.spatial_sort_interval = s.spatial_sort_interval;
-  settings.gravity = vec3(0.0, 0.0, -9.81);
-  settings.domain_lower = vec3::Constant(-spacing);
-  settings.domain_upper = vec3(edge + spacing, edge + spacing, height + 10.0 * spacing);
-  hertz_mindlin law;
-  if (s.physics == lattice_benchmark_setup::conventions::liggghts) {
-    law.rolling().form = constant_torque::convention::liggghts_cdt;
-    law.tangential().friction_load = mindlin::coulomb_load::total_normal_magnitude;
-  }
+  const material_table materials = detail::benchmark_materials();
+  const material_id grain = 0;
+  const simulation_settings settings =
+      detail::benchmark_settings(s.time_step, s.threads, s.spatial_sort_interval, vec3::Constant(-spacing),
+                                 vec3(edge + spacing, edge + spacing, height + 10.0 * spacing));
+  const hertz_mindlin law =
+      s.physics == lattice_benchmark_setup::conventions::liggghts ? detail::liggghts_deck_law() : hertz_mindlin{};
   lattice_benchmark_simulation sim(materials, settings, law, verlet_list<linked_cell>(0.2e-3));
 
   box_faces faces;
