@@ -127,6 +127,14 @@ if(TILTH_BUILD_EXAMPLES)
            --check-rate --out ${CMAKE_CURRENT_BINARY_DIR}/shear-reduced)
   set_tests_properties(program.tilth-soil-shear.reduced PROPERTIES LABELS long TIMEOUT 3600
                        PASS_REGULAR_EXPRESSION "\"strength_increases_with_normal_stress\": true")
+  # The long runs start from an empty folder: their run caches would replay what an older build
+  # computed (the cache knows the settings, not the code).
+  foreach(folder calibrate-quick shear-reduced)
+    add_test(NAME program.fresh-${folder} COMMAND ${CMAKE_COMMAND} -E rm -rf ${CMAKE_CURRENT_BINARY_DIR}/${folder})
+    set_tests_properties(program.fresh-${folder} PROPERTIES LABELS long FIXTURES_SETUP fresh-${folder})
+  endforeach()
+  set_tests_properties(program.tilth-calibrate-straw.quick PROPERTIES FIXTURES_REQUIRED fresh-calibrate-quick)
+  set_tests_properties(program.tilth-soil-shear.reduced PROPERTIES FIXTURES_REQUIRED fresh-shear-reduced)
 endif()
 
 # The bench programs answer --help and run a few steps, ending with the line compare_liggghts.sh reads.

@@ -928,7 +928,10 @@ class simulation {
     const vec3 g = settings_.gravity;
     pass_maxima out;
     const bool rolling = rolling_moments_live();
-    for (rigid_body& b : bodies_) {
+    body_inverse_moments_.resize(bodies_.size());
+    // Kicks and drift, clump by clump.
+    for (std::size_t bi = 0; bi < bodies_.size(); ++bi) {
+      rigid_body& b = bodies_[bi];
       vec3 force = b.mass * g, torque = vec3::Zero();
       double rolling_moment = 0.0;
       for (const std::uint32_t m : b.members) {
@@ -940,28 +943,49 @@ class simulation {
       b.velocity += (0.5 * dt * kicks * b.inverse_mass) * force;
       b.angular_momentum += (0.5 * dt * kicks) * torque;
       if (rolling) b.resist_rolling(0.5 * dt * kicks * rolling_moment);
-      if (open) {
-        b.position += dt * b.velocity;
-        b.advance_orientation(dt);
+      if (open) b.position += dt * b.velocity;
+      body_inverse_moments_[bi] = b.inverse_moments();
+    }
+    // The orientations, R and w in batches of clumps (clump/orientation_lanes.hpp); then the
+    // members follow their clump.
+    detail::orientation_batch batch;
+    for (std::size_t first = 0; first < bodies_.size(); first += detail::orientation_batch_size) {
+      const std::size_t n = std::min(detail::orientation_batch_size, bodies_.size() - first);
+      for (std::size_t k = 0; k < n; ++k) {
+        const rigid_body& b = bodies_[first + k];
+        const vec3& inverse = body_inverse_moments_[first + k];
+        batch.qw[k] = b.orientation.w(), batch.qx[k] = b.orientation.x();
+        batch.qy[k] = b.orientation.y(), batch.qz[k] = b.orientation.z();
+        batch.lx[k] = b.angular_momentum.x(), batch.ly[k] = b.angular_momentum.y(),
+        batch.lz[k] = b.angular_momentum.z();
+        batch.ix[k] = inverse.x(), batch.iy[k] = inverse.y(), batch.iz[k] = inverse.z();
       }
-      const Eigen::Matrix3d r = b.orientation.toRotationMatrix();
-      const vec3 w = b.angular_velocity(r);  // the same arithmetic as angular_velocity(), one rotation matrix fewer
-      for (std::size_t k = 0; k < b.members.size(); ++k) {
-        const std::uint32_t m = b.members[k];
-        const vec3 arm = r * b.offsets[k];
-        if (open) {
-          p.position[m] = b.position + arm;
-          p.body_arm[m] = arm;
-          p.force[m] = vec3::Zero();
-          p.torque[m] = vec3::Zero();
-          p.rolling_moment[m] = 0.0;
-          if (reference)
-            out.displacement_squared = std::max(out.displacement_squared, (p.position[m] - reference[m]).squaredNorm());
+      open ? detail::advance_orientations<true>(batch, n, dt) : detail::advance_orientations<false>(batch, n, dt);
+      for (std::size_t k = 0; k < n; ++k) {
+        rigid_body& b = bodies_[first + k];
+        if (open) b.orientation = Eigen::Quaterniond(batch.qw[k], batch.qx[k], batch.qy[k], batch.qz[k]);
+        Eigen::Matrix3d r;
+        r << batch.r00[k], batch.r01[k], batch.r02[k], batch.r10[k], batch.r11[k], batch.r12[k], batch.r20[k],
+            batch.r21[k], batch.r22[k];
+        const vec3 w(batch.wx[k], batch.wy[k], batch.wz[k]);  // angular_velocity()'s arithmetic
+        for (std::size_t j = 0; j < b.members.size(); ++j) {
+          const std::uint32_t m = b.members[j];
+          const vec3 arm = r * b.offsets[j];
+          if (open) {
+            p.position[m] = b.position + arm;
+            p.body_arm[m] = arm;
+            p.force[m] = vec3::Zero();
+            p.torque[m] = vec3::Zero();
+            p.rolling_moment[m] = 0.0;
+            if (reference)
+              out.displacement_squared =
+                  std::max(out.displacement_squared, (p.position[m] - reference[m]).squaredNorm());
+          }
+          p.velocity[m] = b.velocity + w.cross(arm);
+          p.angular_velocity[m] = w;
+          if (spin_axis_live()) p.spin_axis[m] = unit_spin(w);
+          out.speed_squared = std::max(out.speed_squared, p.velocity[m].squaredNorm());
         }
-        p.velocity[m] = b.velocity + w.cross(arm);
-        p.angular_velocity[m] = w;
-        if (spin_axis_live()) p.spin_axis[m] = unit_spin(w);
-        out.speed_squared = std::max(out.speed_squared, p.velocity[m].squaredNorm());
       }
     }
     return out;
@@ -1134,6 +1158,7 @@ class simulation {
   particle_store particles_;
   std::vector<plane> walls_;
   std::vector<rigid_body> bodies_;
+  std::vector<vec3> body_inverse_moments_;  ///< I^-1 of each clump this step (integrate_bodies)
   bool has_bodies_ = false;
   std::vector<history_type> pair_history_;     ///< aligned with search_.pairs()
   std::vector<history_type> carried_history_;  ///< scratch for the carry at rebuilds

@@ -1,7 +1,8 @@
 // Rigid clumps (docs/physics.md §5): mass properties of two overlapping spheres against §5.1's
 // table (0.5 %); torque-free motion: a symmetric top precesses at Omega = w3 (I3 - I1)/I1
 // (1 %), the intermediate axis is unstable and the other two stable, energy and angular
-// momentum conserved; a clump on a tilted plane starts to slide at tan(theta) = mu (within
+// momentum conserved; the engine's batched orientation update equals one clump's alone (1e-12);
+// a clump on a tilted plane starts to slide at tan(theta) = mu (within
 // 0.5 degree); a clump dropped on a plane never gains energy; soil shapes and CSV templates.
 #include <doctest/doctest.h>
 
@@ -10,6 +11,7 @@
 #include <cmath>
 #include <fstream>
 #include <numbers>
+#include <vector>
 
 #include "tilth/clump/clump_template.hpp"
 #include "tilth/clump/mass_properties.hpp"
@@ -119,6 +121,44 @@ TEST_SUITE("validation") {
     CHECK(measured == doctest::Approx(expected).epsilon(0.01));
     CHECK((sim.bodies()[0].angular_momentum - l0).norm() <= 1e-12 * l0.norm());
     CHECK(worst_energy < 1e-6);
+  }
+
+  TEST_CASE("clumps advanced in batches turn as each clump alone: 150 tumbling clumps, three batches") {
+    // The engine advances the orientations in batches of 64 clumps (clump/orientation_lanes.hpp);
+    // rigid_body::advance_orientation does one clump. Torque-free and apart, the clumps keep their
+    // angular momentum, so the engine's orientations must be those of each clump turned alone
+    // (to rounding: the vector and the scalar code may contract the products differently).
+    auto w = make_world(0.5, tilth::vec3::Zero());
+    w.settings.time_step = 2e-5;
+    const tilth::clump_template three{"triangle",
+                                      {{tilth::vec3(1e-3, 0, 0), 1e-3},
+                                       {tilth::vec3(-0.5e-3, 0.9e-3, 0), 0.8e-3},
+                                       {tilth::vec3(0, 0, 1e-3), 0.6e-3}}};
+    const auto props = tilth::mass_properties(three, 2500.0);
+    sim_type sim(w.materials, w.settings);
+    std::vector<tilth::rigid_body> alone;
+    for (int k = 0; k < 150; ++k) {
+      const double a = 0.37 * k;
+      const Eigen::Quaterniond q(Eigen::AngleAxisd(a, tilth::vec3(std::cos(a), std::sin(2 * a), 1.0).normalized()));
+      const tilth::vec3 position(-0.4 + 0.01 * (k % 10), -0.4 + 0.01 * ((k / 10) % 10), -0.4 + 0.01 * (k / 100));
+      sim.add_clump(three, props, w.grain, position, q, tilth::vec3::Zero(),
+                    tilth::vec3(30.0 * std::sin(a), 20.0 * std::cos(3 * a), 40.0 - 0.5 * k));
+      alone.push_back(sim.bodies().back());
+    }
+    const int steps = 1000;
+    sim.run(steps);
+    REQUIRE(sim.contact_count() == 0);
+    double worst = 0.0, turned = 0.0;
+    for (std::size_t k = 0; k < alone.size(); ++k) {
+      const Eigen::Quaterniond start = alone[k].orientation;
+      for (int s = 0; s < steps; ++s) alone[k].advance_orientation(w.settings.time_step);
+      const Eigen::Quaterniond& engine = sim.bodies()[k].orientation;
+      worst = std::max(worst, (engine.coeffs() - alone[k].orientation.coeffs()).norm());
+      turned = std::max(turned, start.angularDistance(engine));
+    }
+    MESSAGE("largest difference of the quaternions " << worst << "; largest turn " << turned << " rad");
+    CHECK(turned > 0.5);  // every clump turned a good way: a wrong lane would show
+    CHECK(worst < 1e-12);
   }
 
   TEST_CASE("rotation about the intermediate principal axis is unstable, about the smallest and largest stable") {

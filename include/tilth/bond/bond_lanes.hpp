@@ -149,13 +149,13 @@ void update_bond_lanes(bond_arrays& b, const bond_motion& m, bond_output& out, s
   for (std::size_t k = 0; k < count; ++k) {
     const lane_vec3 d = lane_at(m.dx, m.dy, m.dz, k);
     const double distance = std::sqrt(squared_norm(d));
-    const lane_vec3 n = d / distance;
+    const lane_vec3 n = d * (1.0 / distance);  // one division, not three
     const lane_vec3 old_normal = lane_at(nx, ny, nz, k);
     // The step's motion is resolved in the mid-step frame (a pair that only turns is not stretched).
     lane_vec3 mid = n;
     if constexpr (Moved) {
       const lane_vec3 sum = old_normal + n;
-      mid = sum / std::sqrt(squared_norm(sum));
+      mid = sum * (1.0 / std::sqrt(squared_norm(sum)));
     }
     const double lever_i = distance * lf[k], lever_j = distance - lever_i;
     const lane_vec3 wi = lane_at(m.wix, m.wiy, m.wiz, k), wj = lane_at(m.wjx, m.wjy, m.wjz, k);
@@ -173,14 +173,22 @@ void update_bond_lanes(bond_arrays& b, const bond_motion& m, bond_output& out, s
       const lane_vec3 u = cross(old_normal, n);
       const double c = dot(old_normal, n), inverse_one_plus_c = 1.0 / (1.0 + c);
       const double theta = 0.5 * dot(wi + wj, mid) * dt, t2 = theta * theta;
+      // Multiplications by the reciprocals (constants): a division is 4-8 times the cost in a lane.
       const double sin_theta =
-          theta * (1.0 - t2 / 6.0 * (1.0 - t2 / 20.0 * (1.0 - t2 / 42.0 * (1.0 - t2 / 72.0 * (1.0 - t2 / 110.0)))));
+          theta *
+          (1.0 - t2 * (1.0 / 6.0) *
+                     (1.0 - t2 * (1.0 / 20.0) *
+                                (1.0 - t2 * (1.0 / 42.0) * (1.0 - t2 * (1.0 / 72.0) * (1.0 - t2 * (1.0 / 110.0))))));
       const double one_minus_cos =
-          0.5 * t2 * (1.0 - t2 / 12.0 * (1.0 - t2 / 30.0 * (1.0 - t2 / 56.0 * (1.0 - t2 / 90.0 * (1.0 - t2 / 132.0)))));
+          0.5 * t2 *
+          (1.0 - t2 * (1.0 / 12.0) *
+                     (1.0 - t2 * (1.0 / 30.0) *
+                                (1.0 - t2 * (1.0 / 56.0) * (1.0 - t2 * (1.0 / 90.0) * (1.0 - t2 * (1.0 / 132.0))))));
       const auto turn = [&](const lane_vec3& x) TILTH_LAMBDA_INLINE {
         const lane_vec3 a = c * x + cross(u, x) + (dot(u, x) * inverse_one_plus_c) * u;
-        const lane_vec3 turned = (1.0 - one_minus_cos) * a + sin_theta * cross(n, a) + (dot(n, a) * one_minus_cos) * n;
-        return turned - dot(turned, n) * n;
+        // No projection onto the bond's plane here: the one after the increments below removes
+        // the normal part of the sum (a projection is linear and idempotent).
+        return (1.0 - one_minus_cos) * a + sin_theta * cross(n, a) + (dot(n, a) * one_minus_cos) * n;
       };
       shear = turn(shear);
       bending = turn(bending);

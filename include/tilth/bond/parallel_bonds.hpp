@@ -34,6 +34,7 @@
 // bond formed, in formation order).
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -130,10 +131,12 @@ class parallel_bonds {
     schedule_.run(threads, (spheres + spheres_per_chunk - 1) / spheres_per_chunk, [&](std::size_t c) {
       apply(p, c * spheres_per_chunk, std::min(spheres, (c + 1) * spheres_per_chunk));
     });
-    double any = 0.0;
+    // An OR of the flags' bits (1.0 is not all zero bits, 0.0 is): an integer reduction that
+    // vectorises, where a sum of doubles is a serial chain of additions.
+    std::uint64_t any = 0;
     const double* broken = output_.broken.data();
-    for (std::size_t k = 0; k < count; ++k) any += broken[k];
-    if (any > 0.0) record_breaks(p, sim.time());
+    for (std::size_t k = 0; k < count; ++k) any |= std::bit_cast<std::uint64_t>(broken[k]);
+    if (any != 0) record_breaks(p, sim.time());
   }
 
   /// Forms the bonds now (once); checks the time step against the bonds' natural periods.
@@ -380,13 +383,16 @@ class parallel_bonds {
     const double *fx = o.force_x.data(), *fy = o.force_y.data(), *fz = o.force_z.data();
     const double *tx = o.torque_x.data(), *ty = o.torque_y.data(), *tz = o.torque_z.data();
     for (std::size_t s = begin; s < end; ++s) {
-      vec3& force = p.force[s];
-      vec3& torque = p.torque[s];
+      // Summed in registers from the sphere's current values, in the same order as adding to the
+      // store (the same bytes), without a store and reload per end.
+      vec3 force = p.force[s], torque = p.torque[s];
       for (std::uint32_t e = end_start_[s]; e < end_start_[s + 1]; ++e) {
         const std::uint32_t slot = end_slot_[e];
         force += vec3(fx[slot], fy[slot], fz[slot]);
         torque += vec3(tx[slot], ty[slot], tz[slot]);
       }
+      p.force[s] = force;
+      p.torque[s] = torque;
     }
   }
 

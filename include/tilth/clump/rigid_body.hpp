@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "tilth/clump/orientation_lanes.hpp"
 #include "tilth/core/vec3.hpp"
 
 namespace tilth {
@@ -43,16 +44,21 @@ struct rigid_body {
     return 1.0 / (inverse_mass + length * length * largest);
   }
 
-  /// w = R I^-1 R^T L for orientation q (zero moments give zero rate about that axis).
-  [[nodiscard]] vec3 angular_velocity(const Eigen::Quaterniond& q) const {
-    return angular_velocity(q.toRotationMatrix());
+  /// I^-1 in the body frame, zero where a principal moment is zero (no rate about that axis).
+  [[nodiscard]] vec3 inverse_moments() const {
+    vec3 inverse;
+    for (int a = 0; a < 3; ++a) inverse[a] = principal_moments[a] > 0.0 ? 1.0 / principal_moments[a] : 0.0;
+    return inverse;
   }
-  /// The same from the rotation matrix of the orientation (when the caller has it already).
-  [[nodiscard]] vec3 angular_velocity(const Eigen::Matrix3d& r) const {
+  /// w = R I^-1 R^T L for orientation q.
+  [[nodiscard]] vec3 angular_velocity(const Eigen::Quaterniond& q) const {
+    return angular_velocity(q.toRotationMatrix(), inverse_moments());
+  }
+  /// The same from the rotation matrix of the orientation and I^-1 (when the caller has them:
+  /// a step evaluates w three times, and a division costs a dozen multiplications).
+  [[nodiscard]] vec3 angular_velocity(const Eigen::Matrix3d& r, const vec3& inverse) const {
     const vec3 body_l = r.transpose() * angular_momentum;
-    vec3 body_w;
-    for (int a = 0; a < 3; ++a) body_w[a] = principal_moments[a] > 0.0 ? body_l[a] / principal_moments[a] : 0.0;
-    return r * body_w;
+    return r * body_l.cwiseProduct(inverse);
   }
   [[nodiscard]] vec3 angular_velocity() const { return angular_velocity(orientation); }
 
@@ -75,25 +81,14 @@ struct rigid_body {
     return 0.5 * mass * velocity.squaredNorm() + 0.5 * angular_velocity().dot(angular_momentum);
   }
 
-  /// q + h/2 (0, w) q, normalised.
-  static Eigen::Quaterniond rotate(const Eigen::Quaterniond& q, const vec3& w, double h) {
-    const Eigen::Quaterniond wq(0.0, w.x(), w.y(), w.z());
-    Eigen::Quaterniond dq = wq * q;
-    Eigen::Quaterniond out(q.w() + 0.5 * h * dq.w(), q.x() + 0.5 * h * dq.x(), q.y() + 0.5 * h * dq.y(),
-                           q.z() + 0.5 * h * dq.z());
-    out.normalize();
-    return out;
-  }
-
-  void advance_orientation(double dt) {
-    const vec3 w = angular_velocity(orientation);
-    const Eigen::Quaterniond full = rotate(orientation, w, dt);
-    Eigen::Quaterniond half = rotate(orientation, w, 0.5 * dt);
-    half = rotate(half, angular_velocity(half), 0.5 * dt);
-    Eigen::Quaterniond next(2.0 * half.w() - full.w(), 2.0 * half.x() - full.x(), 2.0 * half.y() - full.y(),
-                            2.0 * half.z() - full.z());
-    next.normalize();
-    orientation = next;
+  /// The orientation a full step dt on (clump/orientation_lanes.hpp, the engine's own formula).
+  void advance_orientation(double dt) { advance_orientation(dt, inverse_moments()); }
+  /// The same with I^-1 given.
+  void advance_orientation(double dt, const vec3& inverse) {
+    double qw = orientation.w(), qx = orientation.x(), qy = orientation.y(), qz = orientation.z();
+    detail::advance_orientation_lane(qw, qx, qy, qz, angular_momentum.x(), angular_momentum.y(), angular_momentum.z(),
+                                     inverse.x(), inverse.y(), inverse.z(), dt);
+    orientation = Eigen::Quaterniond(qw, qx, qy, qz);
   }
 };
 
