@@ -37,7 +37,8 @@
 #include <vector>
 
 #include "tilth/bond/no_bonds.hpp"
-#include "tilth/clump/mass_properties.hpp"
+#include "tilth/clump/clump_mass_properties.hpp"
+#include "tilth/clump/clump_template.hpp"
 #include "tilth/clump/rigid_body.hpp"
 #include "tilth/concepts.hpp"
 #include "tilth/contact/law_traits.hpp"

@@ -9,19 +9,11 @@
 #include <algorithm>
 #include <cmath>
 
+#include "tilth/clump/clump_mass_properties.hpp"
 #include "tilth/clump/clump_template.hpp"
 #include "tilth/core/errors.hpp"
 
 namespace tilth {
-
-struct clump_mass_properties {
-  double volume = 0.0, mass = 0.0;
-  vec3 centre_of_mass = vec3::Zero();                            ///< in the template frame
-  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();             ///< about the centre of mass, template axes
-  vec3 principal_moments = vec3::Zero();                         ///< I1 <= I2 <= I3
-  Eigen::Matrix3d principal_axes = Eigen::Matrix3d::Identity();  ///< columns: the axes in the template frame
-  double volume_error_estimate = 0.0;                            ///< |V(h) - V(2h)| / V(h)
-};
 
 namespace detail {
 inline void voxel_integrate(const clump_template& t, double density, int cells, double& volume, vec3& com,
