@@ -129,6 +129,31 @@ TEST_SUITE("validation") {
     }
   }
 
+  TEST_CASE("JKR contact radius from a warm start (the pair's last root) is the cold start's, to round-off") {
+    // The law starts Newton's iteration from the pair's last sqrt(a) (jkr::history::root): left of
+    // the root one step crosses to its right (f convex), right of it the iteration is monotone.
+    // Starts from 0.3 to 30 times the root, and just right of the turning point, must all give
+    // the cold start's root over the whole stable branch, from the release gap to 1e-4 R overlap.
+    const jkr_case& c = cases[0];
+    const double R = c.effective_radius(), E = c.effective_youngs();
+    const tilth::jkr law;
+    const double release = law.release_overlap(pair_of(c), R);
+    const double s_turn = std::cbrt(0.5 * std::sqrt(pi * c.gamma / E) * R);
+    double worst = 0.0;
+    for (int k = 0; k <= 200; ++k) {
+      const double delta = release + (1e-4 * R - release) * std::pow(k / 200.0, 3.0);
+      const double cold = tilth::jkr::contact_root(delta, R, E, c.gamma);
+      for (const double guess :
+           {0.3 * cold, 0.9 * cold, 0.999 * cold, 1.001 * cold, 2.0 * cold, 30.0 * cold, 1.0001 * s_turn}) {
+        const double warm = tilth::jkr::contact_root(delta, R, E, c.gamma, guess);
+        REQUIRE(std::isfinite(warm));
+        worst = std::max(worst, std::abs(warm - cold) / cold);
+      }
+    }
+    MESSAGE("largest relative difference of the warm and cold roots " << worst);
+    CHECK(worst <= 1e-14);
+  }
+
   TEST_CASE("JKR, LAMMPS convention: no force before touching, release at the force minimum; Thornton cap") {
     const jkr_case& c = cases[1];
     const double R = c.effective_radius(), E = c.effective_youngs(), gamma = c.gamma;

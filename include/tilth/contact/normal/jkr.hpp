@@ -6,7 +6,8 @@
 // The contact radius comes from the overlap on the stable (large-a) branch: with s = sqrt(a),
 // s^4 - 2 c R* s - R* delta = 0 (c = sqrt(pi gamma / E*)), a convex quartic in s solved by
 // Newton from a bracket on the right of the root, so it converges monotonically and cannot
-// leave the branch (no NaN for any overlap the law accepts).
+// leave the branch (no NaN for any overlap the law accepts); a pair in contact starts from its
+// last step's root (history::root), a step or two from this one's.
 // Checks the tests make: zero-load overlap a_0^2/(3 R*) with a_0^3 = 9 pi gamma R*^2 / E*;
 // F(0) = -(8/3) pi gamma R*; minimum -3 pi gamma R* (note: EDEM's documented pull-out,
 // (3/2) pi gamma R*, is off by 2 from its own force law, docs/physics.md §3.2).
@@ -39,6 +40,7 @@ struct jkr {
   using role = roles::normal;
   struct history {
     bool touched = false;  ///< lammps convention: the pair has touched since it last let go
+    double root = 0.0;     ///< sqrt(a) of the pair's last evaluation (0: none), Newton's warm start
   };
   enum class convention { edem, lammps };
   enum class friction_cap { repulsive, thornton };
@@ -117,14 +119,31 @@ struct jkr {
   }
 
   /// a(delta) on the stable branch; delta must be at or above the branch's turning point.
+  /// `guess` > 0, s = sqrt(a) of the pair's last step, starts the iteration near the root: from a
+  /// point right of the turning point (where f' > 0) one Newton step lands at or right of the
+  /// root, f being convex, and the monotone iteration goes on from there (a contact moves little
+  /// in a step: a step or two instead of five to eight, and no cube root).
   [[nodiscard]] static double contact_radius(double overlap, double effective_radius, double youngs,
-                                             double surface_energy) {
+                                             double surface_energy, double guess = 0.0) {
     if (!(surface_energy > 0.0)) return overlap > 0.0 ? std::sqrt(effective_radius * overlap) : 0.0;
+    const double s = contact_root(overlap, effective_radius, youngs, surface_energy, guess);
+    return s * s;
+  }
+
+  /// s = sqrt(a) of contact_radius().
+  [[nodiscard]] static double contact_root(double overlap, double effective_radius, double youngs,
+                                           double surface_energy, double guess = 0.0) {
+    if (!(surface_energy > 0.0)) return overlap > 0.0 ? std::sqrt(std::sqrt(effective_radius * overlap)) : 0.0;
     const double c = std::sqrt(std::numbers::pi * surface_energy / youngs);
     const double rc2 = 2.0 * c * effective_radius;
     const double turn_cubed = 0.5 * c * effective_radius;  // s_turn^3: f'(s_turn) = 0
     const auto f = [&](double s) { return s * s * s * s - rc2 * s - effective_radius * overlap; };
     double s = std::sqrt(std::sqrt(effective_radius * std::abs(overlap)));
+    if (guess > 0.0 && guess * guess * guess > turn_cubed) {
+      s = guess;
+      const double value = f(s);
+      if (value < 0.0) s -= value / (4.0 * s * s * s - rc2);  // left of the root: one step to its right
+    }
     // The turning point (a cube root) only where the start or an iterate would lie left of it.
     if (s * s * s < turn_cubed) s = std::cbrt(turn_cubed);
     for (int k = 0; k < 64 && f(s) < 0.0; ++k) s *= 2.0;  // f convex: right of the root now
@@ -136,7 +155,7 @@ struct jkr {
       if (!(next < s)) break;  // monotone from the right: done when it no longer decreases
       s = next;
     }
-    return s * s;
+    return s;
   }
 
   TILTH_INLINE normal_result operator()(const contact_kinematics& k, const pair_parameters& p, history& h) const {
@@ -155,9 +174,11 @@ struct jkr {
     // An overlapping pair is always in range: the release test only for a gap.
     if (delta < 0.0 && beyond_release(p, R, delta)) {
       h.touched = false;
+      h.root = 0.0;
       return {};
     }
-    const double a = contact_radius(delta, R, E, gamma);
+    h.root = contact_root(delta, R, E, gamma, h.root);
+    const double a = h.root * h.root;
     const double a_cubed = a * a * a;
     const double repulsive = (4.0 * E / (3.0 * R)) * a_cubed;
     const double elastic = repulsive - 4.0 * std::sqrt(std::numbers::pi * gamma * E * a_cubed);
