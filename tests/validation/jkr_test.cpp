@@ -62,6 +62,21 @@ double root(F f, double lo, double hi) {
   return 0.5 * (lo + hi);
 }
 
+/// The stable branch of case c (EDEM convention): the release overlap and the turning point's
+/// sqrt(a); overlap(k, n) walks it from the release gap to 1e-4 R, densest near the release.
+struct stable_branch {
+  double R, E, gamma, release, s_turn;
+  explicit stable_branch(const jkr_case& c)
+      : R(c.effective_radius()),
+        E(c.effective_youngs()),
+        gamma(c.gamma),
+        release(tilth::jkr{}.release_overlap(pair_of(c), R)),
+        s_turn(std::cbrt(0.5 * std::sqrt(pi * c.gamma / E) * R)) {}
+  [[nodiscard]] double overlap(int k, int n) const {
+    return release + (1e-4 * R - release) * std::pow(static_cast<double>(k) / n, 3.0);
+  }
+};
+
 }  // namespace
 
 TEST_SUITE("validation") {
@@ -114,18 +129,14 @@ TEST_SUITE("validation") {
   }
 
   TEST_CASE("JKR contact radius: on the stable branch, inverts delta(a) to round-off, never NaN") {
-    const jkr_case& c = cases[0];
-    const double R = c.effective_radius(), E = c.effective_youngs();
-    const tilth::jkr law;
-    const double release = law.release_overlap(pair_of(c), R);
-    const double s_turn = std::cbrt(0.5 * std::sqrt(pi * c.gamma / E) * R);
+    const stable_branch b(cases[0]);
     for (int k = 0; k <= 1000; ++k) {
-      const double delta = release + (1e-4 * R - release) * std::pow(k / 1000.0, 3.0);
-      const double a = tilth::jkr::contact_radius(delta, R, E, c.gamma);
+      const double delta = b.overlap(k, 1000);
+      const double a = tilth::jkr::contact_radius(delta, b.R, b.E, b.gamma);
       REQUIRE(std::isfinite(a));
-      CHECK(a >= s_turn * s_turn * (1.0 - 1e-12));  // large-a branch
-      const double back = a * a / R - 2.0 * std::sqrt(pi * c.gamma * a / E);
-      CHECK(std::abs(back - delta) <= 1e-10 * std::abs(release));
+      CHECK(a >= b.s_turn * b.s_turn * (1.0 - 1e-12));  // large-a branch
+      const double back = a * a / b.R - 2.0 * std::sqrt(pi * b.gamma * a / b.E);
+      CHECK(std::abs(back - delta) <= 1e-10 * std::abs(b.release));
     }
   }
 
@@ -134,18 +145,14 @@ TEST_SUITE("validation") {
     // the root one step crosses to its right (f convex), right of it the iteration is monotone.
     // Starts from 0.3 to 30 times the root, and just right of the turning point, must all give
     // the cold start's root over the whole stable branch, from the release gap to 1e-4 R overlap.
-    const jkr_case& c = cases[0];
-    const double R = c.effective_radius(), E = c.effective_youngs();
-    const tilth::jkr law;
-    const double release = law.release_overlap(pair_of(c), R);
-    const double s_turn = std::cbrt(0.5 * std::sqrt(pi * c.gamma / E) * R);
+    const stable_branch b(cases[0]);
     double worst = 0.0;
     for (int k = 0; k <= 200; ++k) {
-      const double delta = release + (1e-4 * R - release) * std::pow(k / 200.0, 3.0);
-      const double cold = tilth::jkr::contact_root(delta, R, E, c.gamma);
+      const double delta = b.overlap(k, 200);
+      const double cold = tilth::jkr::contact_root(delta, b.R, b.E, b.gamma);
       for (const double guess :
-           {0.3 * cold, 0.9 * cold, 0.999 * cold, 1.001 * cold, 2.0 * cold, 30.0 * cold, 1.0001 * s_turn}) {
-        const double warm = tilth::jkr::contact_root(delta, R, E, c.gamma, guess);
+           {0.3 * cold, 0.9 * cold, 0.999 * cold, 1.001 * cold, 2.0 * cold, 30.0 * cold, 1.0001 * b.s_turn}) {
+        const double warm = tilth::jkr::contact_root(delta, b.R, b.E, b.gamma, guess);
         REQUIRE(std::isfinite(warm));
         worst = std::max(worst, std::abs(warm - cold) / cold);
       }
