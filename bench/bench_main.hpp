@@ -10,6 +10,7 @@
 #include <string>
 
 #include "tilth/scenario/lattice_benchmark.hpp"
+#include "tilth/study/command_line.hpp"
 
 namespace tilth::bench {
 
@@ -66,7 +67,7 @@ inline int run_benchmark(int argc, char** argv, lattice_benchmark_setup::kind ki
          "--conventions", physics,
          "liggghts (default: the decks' cdt rolling and |F_n| friction cap, the same physics) or tilth (EDEM type A)")
       ->check(CLI::IsMember({"liggghts", "tilth"}));
-  CLI11_PARSE(app, argc, argv);
+  if (const int status = tilth::study::parse_command_line(app, argc, argv); status >= 0) return status;
   setup.physics = physics == "liggghts" ? lattice_benchmark_setup::conventions::liggghts
                                         : lattice_benchmark_setup::conventions::edem;
   try {

@@ -10,6 +10,7 @@
 #include "bench_main.hpp"
 #include "tilth/scenario/clump_benchmark.hpp"
 #include "tilth/straw/straw_compression.hpp"
+#include "tilth/study/command_line.hpp"
 
 namespace tilth::bench {
 
@@ -32,7 +33,7 @@ int bonded_main(int argc, char** argv) {
       ->check(CLI::Range(std::uint64_t{2}, std::uint64_t{1} << 40));
   app.add_option("--threads", setup.threads, "threads (OpenMP)")->check(CLI::Range(1, 1024));
   app.add_option("--seed", setup.geometry.seed, "the pulp packing's seed");
-  CLI11_PARSE(app, argc, argv);
+  if (const int status = tilth::study::parse_command_line(app, argc, argv); status >= 0) return status;
   try {
     tilth::straw_compression_rig rig = tilth::make_straw_compression(setup);
     auto& sim = rig.sim;
@@ -65,7 +66,7 @@ int clumps_main(int argc, char** argv) {
   app.add_option("--steps", steps, "time steps (at least 2)")
       ->check(CLI::Range(std::uint64_t{2}, std::uint64_t{1} << 40));
   app.add_option("--threads", setup.threads, "threads (OpenMP)")->check(CLI::Range(1, 1024));
-  CLI11_PARSE(app, argc, argv);
+  if (const int status = tilth::study::parse_command_line(app, argc, argv); status >= 0) return status;
   try {
     auto sim = tilth::make_clump_benchmark(setup);
     const double n = static_cast<double>(sim.particles().size());

@@ -60,6 +60,17 @@ if(TILTH_BUILD_EXAMPLES)
   add_test(NAME program.tilth-settle.help COMMAND tilth-settle --help)
   add_test(NAME program.tilth-settle.small COMMAND tilth-settle --n 5 --steps 2000 --quiet --out ${CMAKE_CURRENT_BINARY_DIR}/settle-small)
   set_tests_properties(program.tilth-settle.small PROPERTIES PASS_REGULAR_EXPRESSION "final coordination number")
+  # A negative value for an unsigned option is refused (CLI11 would wrap it to 2^64 - 1: the run
+  # never ended), and command-line errors exit 2 like every other refused input.
+  add_test(NAME program.tilth-settle.negative-steps
+           COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:tilth-settle>;--steps;-1;--out;${CMAKE_CURRENT_BINARY_DIR}/settle-bad"
+                   -DEXPECT_RC=2 "-DEXPECT_STDERR=--steps.*-1" -P ${CMAKE_CURRENT_SOURCE_DIR}/programs/expect_exit.cmake)
+  add_test(NAME program.tilth-straw-compression.negative-seed
+           COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:tilth-straw-compression>;--seed;-1;--out;${CMAKE_CURRENT_BINARY_DIR}/straw-bad"
+                   -DEXPECT_RC=2 "-DEXPECT_STDERR=--seed.*-1" -P ${CMAKE_CURRENT_SOURCE_DIR}/programs/expect_exit.cmake)
+  add_test(NAME program.tilth-settle.unknown-option
+           COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:tilth-settle>;--no-such-option"
+                   -DEXPECT_RC=2 "-DEXPECT_STDERR=no-such-option" -P ${CMAKE_CURRENT_SOURCE_DIR}/programs/expect_exit.cmake)
   # tilth-doe: the study's Table 3 design and Table 4 ANOVA through the command line.
   add_test(NAME program.tilth-doe.help COMMAND tilth-doe --help)
   add_test(NAME program.tilth-doe.design-pb20 COMMAND tilth-doe design pb --factors 12 --runs 20)

@@ -20,6 +20,7 @@
 #include "tilth/doe/actual_coefficients.hpp"
 #include "tilth/io/atomic_file.hpp"
 #include "tilth/straw/straw_compression.hpp"
+#include "tilth/study/command_line.hpp"
 #include "tilth/study/doe_plots.hpp"
 #include "tilth/study/gnuplot.hpp"
 #include "tilth/study/report.hpp"
@@ -394,7 +395,7 @@ int main(int argc, char** argv) {
                "ANOVA, with the study's "
                "Tables 3 and 4 (report in the output folder)");
   app.add_flag("--quiet", quiet, "no progress line on stderr");
-  CLI11_PARSE(app, argc, argv);
+  if (const int status = tilth::study::parse_command_line(app, argc, argv); status >= 0) return status;
 
   try {
     // Path steps go in pairs whatever --jobs is, so the runs (and the result) do not depend on it.

@@ -13,6 +13,7 @@
 #include "tilth/io/atomic_file.hpp"
 #include "tilth/scenario/bond_rig.hpp"
 #include "tilth/scenario/contact_curve.hpp"
+#include "tilth/study/command_line.hpp"
 #include "tilth/study/gnuplot.hpp"
 
 namespace {
@@ -68,7 +69,7 @@ int main(int argc, char** argv) {
   app.add_option("--contact-radius-multiplier", multiplier, "contact radius / physical radius (default 1.2)");
   app.add_option("--out", out_path, "write the CSV to this file (default: stdout)");
   app.add_option("--plot", plot_path, "draw the curve to this PNG (gnuplot)");
-  CLI11_PARSE(app, argc, argv);
+  if (const int status = tilth::study::parse_command_line(app, argc, argv); status >= 0) return status;
 
   try {
     s.wall = target == "wall";

@@ -23,6 +23,7 @@
 #include "tilth/doe/run_order.hpp"
 #include "tilth/doe/steepest_ascent.hpp"
 #include "tilth/io/csv_table.hpp"
+#include "tilth/study/command_line.hpp"
 #include "tilth/study/doe_plots.hpp"
 #include "tilth/study/gnuplot.hpp"
 
@@ -542,7 +543,7 @@ int main(int argc, char** argv) {
   optimize->add_option("--seed", optimize_seed, "seed of the starts (default 1)");
   optimize->add_flag("--json", as_json, "print one JSON object");
 
-  CLI11_PARSE(app, argc, argv);
+  if (const int status = tilth::study::parse_command_line(app, argc, argv); status >= 0) return status;
   try {
     if (design->parsed())
       return run_design(kind, factors, runs, centre, alpha, fraction, names, levels_path, dummies,

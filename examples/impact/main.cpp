@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "tilth/scenario/two_body_impact.hpp"
+#include "tilth/study/command_line.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -33,7 +34,7 @@ int main(int argc, char** argv) {
   app.add_option("--friction", s.friction, "static friction coefficient (default 0)");
   app.add_option("--rolling-friction", s.rolling_friction, "rolling friction coefficient, EDEM type A (default 0)");
   auto* o_dt = app.add_option("--dt", dt, "time step (s; default: Hertz contact time / 1000)");
-  CLI11_PARSE(app, argc, argv);
+  if (const int status = tilth::study::parse_command_line(app, argc, argv); status >= 0) return status;
 
   s.target = target == "wall" ? tilth::impact_setup::target_kind::wall : tilth::impact_setup::target_kind::sphere;
   if (o_r2->count()) s.radius2 = radius2;

@@ -11,6 +11,7 @@
 #include "tilth/io/atomic_file.hpp"
 #include "tilth/io/vtk_particles.hpp"
 #include "tilth/scenario/lattice_benchmark.hpp"
+#include "tilth/study/command_line.hpp"
 #include "tilth/study/gnuplot.hpp"
 #include "tilth/study/progress_meter.hpp"
 
@@ -40,7 +41,7 @@ int main(int argc, char** argv) {
                "LIGGGHTS' cdt rolling friction and |F_n| friction cap, as the benchmark decks (default: EDEM type A)");
   app.add_flag("--dense", dense, "start from the jammed lattice in a closed box (the 'dense' benchmark)");
   app.add_flag("--quiet", quiet, "no progress line");
-  CLI11_PARSE(app, argc, argv);
+  if (const int status = tilth::study::parse_command_line(app, argc, argv); status >= 0) return status;
   if (dense) setup.benchmark = tilth::lattice_benchmark_setup::kind::dense;
   if (liggghts) setup.physics = tilth::lattice_benchmark_setup::conventions::liggghts;
   if (sample_every == 0) sample_every = 1;

@@ -23,6 +23,7 @@
 #include "tilth/io/vtk_bonds.hpp"
 #include "tilth/io/vtk_particles.hpp"
 #include "tilth/soil/soil_shear.hpp"
+#include "tilth/study/command_line.hpp"
 #include "tilth/study/gnuplot.hpp"
 #include "tilth/study/progress_meter.hpp"
 
@@ -304,7 +305,7 @@ int main(int argc, char** argv) {
                  "shear strength: the highest smoothed stress up to this displacement (m; default 4e-3, GB/T 50123)");
   app.add_flag("!--no-vtk", vtk, "no VTK files");
   app.add_flag("--quiet", quiet, "no progress on stderr");
-  CLI11_PARSE(app, argc, argv);
+  if (const int status = tilth::study::parse_command_line(app, argc, argv); status >= 0) return status;
 
   try {
     if (stresses_kpa.empty()) throw tilth::parameter_error("normal stress", "none", "at least one value in kPa");

@@ -14,6 +14,7 @@
 #include "tilth/io/vtk_bonds.hpp"
 #include "tilth/io/vtk_particles.hpp"
 #include "tilth/straw/straw_compression.hpp"
+#include "tilth/study/command_line.hpp"
 #include "tilth/study/gnuplot.hpp"
 #include "tilth/study/progress_meter.hpp"
 
@@ -159,7 +160,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 1024));
   app.add_flag("--vtk", vtk, "write VTK snapshots of the spheres and bonds, before and after");
   app.add_flag("--quiet", quiet, "no progress on stderr");
-  CLI11_PARSE(app, argc, argv);
+  if (const int status = tilth::study::parse_command_line(app, argc, argv); status >= 0) return status;
   s.implicit_rolling_friction = !explicit_rolling;
 
   try {

@@ -1,0 +1,48 @@
+#pragma once
+// The programs' command line, parsed as CLI11_PARSE does with two rules of this project: an
+// unsigned option refuses a negative value (CLI11 reads "-1" into an unsigned option as
+// 2^64 - 1, so `--steps -1` ran for ever), and bad input exits with status 2, as every other
+// refused input does (CLI11's own codes are 100-120). --help still exits 0.
+#include <CLI/CLI.hpp>
+#include <cstddef>
+#include <iostream>
+#include <string>
+
+namespace tilth::study {
+
+/// Refuses a value written with a minus sign: "Value -1 is negative (valid: 0 or more)".
+inline CLI::Validator not_negative() {
+  return CLI::Validator(
+      [](const std::string& value) {
+        const std::size_t first = value.find_first_not_of(" \t");
+        return first != std::string::npos && value[first] == '-' ? "Value " + value + " is negative (valid: 0 or more)"
+                                                                 : std::string();
+      },
+      "", "not negative");
+}
+
+/// Adds a non-negative check to every unsigned option of `app` and of its subcommands (CLI11
+/// names their type UINT, with any check's description after it).
+inline void refuse_negative_unsigned(CLI::App& app) {
+  for (CLI::Option* option : app.get_options())
+    if (option->get_type_name().rfind("UINT", 0) == 0) option->check(not_negative());
+  for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) refuse_negative_unsigned(*sub);
+}
+
+/// Parses the command line. Returns -1 to go on, else the status to exit with: 0 after --help,
+/// 2 after bad input (CLI11's message, naming the option and its value, on one line of stderr).
+inline int parse_command_line(CLI::App& app, int argc, char** argv) {
+  refuse_negative_unsigned(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help: the help on stdout
+    // One line, as every refused input of the programs (CLI11's exit() adds a second).
+    const std::string name = app.get_name();
+    std::cerr << name.substr(name.find_last_of('/') + 1) << ": " << e.what() << " (see --help)\n";
+    return 2;
+  }
+  return -1;
+}
+
+}  // namespace tilth::study
