@@ -60,6 +60,11 @@ if(TILTH_BUILD_EXAMPLES)
   add_test(NAME program.tilth-settle.help COMMAND tilth-settle --help)
   add_test(NAME program.tilth-settle.small COMMAND tilth-settle --n 5 --steps 2000 --quiet --out ${CMAKE_CURRENT_BINARY_DIR}/settle-small)
   set_tests_properties(program.tilth-settle.small PROPERTIES PASS_REGULAR_EXPRESSION "final coordination number")
+  # Progress to a file or pipe (as ctest captures it) is full lines, no carriage returns.
+  add_test(NAME program.tilth-settle.progress-lines COMMAND tilth-settle --n 4 --steps 3000
+           --out ${CMAKE_CURRENT_BINARY_DIR}/settle-progress)
+  set_tests_properties(program.tilth-settle.progress-lines PROPERTIES PASS_REGULAR_EXPRESSION "100.0 %  elapsed"
+                       FAIL_REGULAR_EXPRESSION "\r")
   # A negative value for an unsigned option is refused (CLI11 would wrap it to 2^64 - 1: the run
   # never ended), and command-line errors exit 2 like every other refused input.
   add_test(NAME program.tilth-settle.negative-steps

@@ -23,6 +23,7 @@
 #include "tilth/study/command_line.hpp"
 #include "tilth/study/doe_plots.hpp"
 #include "tilth/study/gnuplot.hpp"
+#include "tilth/study/progress_meter.hpp"
 #include "tilth/study/report.hpp"
 #include "tilth/study/straw_calibration.hpp"
 
@@ -225,7 +226,7 @@ class runner {
   void show_locked() {
     if (quiet_) return;
     const auto now = std::chrono::steady_clock::now();
-    if (now - last_ < std::chrono::milliseconds(1000) && done_ < planned_) return;
+    if (now - last_ < tilth::study::progress_interval() && done_ < planned_) return;
     last_ = now;
     double in_flight = 0.0;
     // Runs stop at yield, well before the full travel their progress counts toward: scale the
@@ -237,11 +238,12 @@ class runner {
     const double progress = simulated_ + in_flight;
     const double remaining = std::max(0.0, planned_ - done_ - in_flight);
     const double eta = progress > 0.05 ? elapsed / progress * remaining : 0.0;
-    std::fprintf(stderr, "\rcalibrate-straw [%s] %d/%d runs (%d reused)  elapsed %s  ETA %s   ", stage_.c_str(), done_,
-                 planned_, reused_, clock_text(elapsed).c_str(),
-                 progress > 0.05 ? clock_text(eta).c_str() : "--:--:--");
+    std::fprintf(stderr, "%scalibrate-straw [%s] %d/%d runs (%d reused)  elapsed %s  ETA %s%s",
+                 tilth::study::progress_line_start(), stage_.c_str(), done_, planned_, reused_,
+                 clock_text(elapsed).c_str(), progress > 0.05 ? clock_text(eta).c_str() : "--:--:--",
+                 tilth::study::progress_line_end());
     std::fflush(stderr);
-    progress_line_open = true;
+    progress_line_open = tilth::study::stderr_is_terminal();  // a full line needs no ending
   }
   static std::string clock_text(double s) {
     const auto t = static_cast<long>(s + 0.5);
