@@ -50,15 +50,13 @@ struct rigid_body {
     for (int a = 0; a < 3; ++a) inverse[a] = principal_moments[a] > 0.0 ? 1.0 / principal_moments[a] : 0.0;
     return inverse;
   }
-  /// w = R I^-1 R^T L for orientation q.
+  /// w = R I^-1 R^T L for orientation q (clump/orientation_lanes.hpp: the engine's own formula).
   [[nodiscard]] vec3 angular_velocity(const Eigen::Quaterniond& q) const {
-    return angular_velocity(q.toRotationMatrix(), inverse_moments());
-  }
-  /// The same from the rotation matrix of the orientation and I^-1 (when the caller has them:
-  /// a step evaluates w three times, and a division costs a dozen multiplications).
-  [[nodiscard]] vec3 angular_velocity(const Eigen::Matrix3d& r, const vec3& inverse) const {
-    const vec3 body_l = r.transpose() * angular_momentum;
-    return r * body_l.cwiseProduct(inverse);
+    const vec3 inverse = inverse_moments();
+    double wx, wy, wz;
+    detail::body_rate(q.w(), q.x(), q.y(), q.z(), angular_momentum.x(), angular_momentum.y(), angular_momentum.z(),
+                      inverse.x(), inverse.y(), inverse.z(), wx, wy, wz);
+    return {wx, wy, wz};
   }
   [[nodiscard]] vec3 angular_velocity() const { return angular_velocity(orientation); }
 
