@@ -145,14 +145,33 @@ if(TILTH_BUILD_EXAMPLES)
            --check-rate --out ${CMAKE_CURRENT_BINARY_DIR}/shear-reduced)
   set_tests_properties(program.tilth-soil-shear.reduced PROPERTIES LABELS long TIMEOUT 3600
                        PASS_REGULAR_EXPRESSION "\"strength_increases_with_normal_stress\": true")
+  # The contact-calibration programs: options; a restitution above 1 and an incline out of range are
+  # refused before any bed is built (exit 2); label "long": a small drop sweep end to end.
+  foreach(program drop tilt rolling)
+    add_test(NAME program.tilth-${program}-test.help COMMAND tilth-${program}-test --help)
+    set_tests_properties(program.tilth-${program}-test.help PROPERTIES PASS_REGULAR_EXPRESSION "--straw-length")
+  endforeach()
+  add_test(NAME program.tilth-calibrate-contact.help COMMAND tilth-calibrate-contact --help)
+  set_tests_properties(program.tilth-calibrate-contact.help PROPERTIES PASS_REGULAR_EXPRESSION "--fidelity")
+  add_test(NAME program.tilth-drop-test.bad-restitution
+           COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:tilth-drop-test>;--values;0.2,1.5;--out;${CMAKE_CURRENT_BINARY_DIR}/drop-bad"
+                   -DEXPECT_RC=2 "-DEXPECT_STDERR='skin-soil restitution' = 1.5" -P ${CMAKE_CURRENT_SOURCE_DIR}/programs/expect_exit.cmake)
+  add_test(NAME program.tilth-rolling-test.bad-incline
+           COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:tilth-rolling-test>;--incline-angle;75;--out;${CMAKE_CURRENT_BINARY_DIR}/rolling-bad"
+                   -DEXPECT_RC=2 "-DEXPECT_STDERR=--incline-angle: Value 75" -P ${CMAKE_CURRENT_SOURCE_DIR}/programs/expect_exit.cmake)
+  add_test(NAME program.tilth-drop-test.small COMMAND tilth-drop-test --straw rigid --straw-length 0.01 --values 0.3,0.9
+           --repeats 1 --jobs 2 --quiet --out ${CMAKE_CURRENT_BINARY_DIR}/drop-small)
+  set_tests_properties(program.tilth-drop-test.small PROPERTIES LABELS long TIMEOUT 1200
+                       PASS_REGULAR_EXPRESSION "0\\.3 +0\\.[0-9]+.*\n +0\\.9 +0\\.[0-9]+")
   # The long runs start from an empty folder: their run caches would replay what an older build
   # computed (the cache knows the settings, not the code).
-  foreach(folder calibrate-quick shear-reduced)
+  foreach(folder calibrate-quick shear-reduced drop-small)
     add_test(NAME program.fresh-${folder} COMMAND ${CMAKE_COMMAND} -E rm -rf ${CMAKE_CURRENT_BINARY_DIR}/${folder})
     set_tests_properties(program.fresh-${folder} PROPERTIES LABELS long FIXTURES_SETUP fresh-${folder})
   endforeach()
   set_tests_properties(program.tilth-calibrate-straw.quick PROPERTIES FIXTURES_REQUIRED fresh-calibrate-quick)
   set_tests_properties(program.tilth-soil-shear.reduced PROPERTIES FIXTURES_REQUIRED fresh-shear-reduced)
+  set_tests_properties(program.tilth-drop-test.small PROPERTIES FIXTURES_REQUIRED fresh-drop-small)
 endif()
 
 # The bench programs answer --help and run a few steps, ending with the line compare_liggghts.sh reads.

@@ -39,7 +39,9 @@ tilth::simulation_settings box_settings(double dt) {
 }
 
 /// Slip angle of a flat 2 x 3 brick of touching spheres (it cannot roll) on a tilting plate.
-double brick_slip_angle(double friction, double rate, double& lag) {
+/// `approach`: the plate is built level and turned to the start angle at 20 deg/s after 0.1 s
+/// (the programs' procedure for a bed prepared level); otherwise it is built at the start angle.
+double brick_slip_angle(double friction, double rate, double& lag, bool approach = false) {
   tilth::material_table materials;
   const auto grain = materials.add(tilth::material::from_youngs_modulus("grain", 1000.0, 1e7, 0.3));
   materials.set_default_interaction(0.2, friction, 0.0);
@@ -47,7 +49,11 @@ double brick_slip_angle(double friction, double rate, double& lag) {
   tilth::tilt_settings tilt;
   tilt.start_angle = std::atan(friction) - 2.0 * degree;  // start near the slip: the behaviour, not the approach
   tilt.rate = rate;
-  const Eigen::AngleAxisd turn(tilt.start_angle, vec3::UnitX());
+  if (approach) {
+    tilt.approach_rate = 20.0 * degree;
+    tilt.start_time = 0.1 + tilt.start_angle / tilt.approach_rate;
+  }
+  const Eigen::AngleAxisd turn(approach ? 0.0 : tilt.start_angle, vec3::UnitX());
   const vec3 along = turn * vec3::UnitY(), normal = turn * vec3::UnitZ();
   sim.add_mesh(tilth::rectangle_mesh(vec3::Zero(), vec3::UnitX(), along, 0.05, 0.05), grain,
                tilth::tilt_motion(vec3::Zero(), vec3::UnitX(), tilt));
@@ -87,6 +93,18 @@ TEST_SUITE("validation") {
     }
   }
 
+  TEST_CASE("tilt test: a plate built level and turned to the start angle first gives the same slip angle") {
+    for (double friction : {0.2, 0.35}) {
+      CAPTURE(friction);
+      double lag = 0.0;
+      const double angle = brick_slip_angle(friction, 0.5 * degree, lag, true);
+      MESSAGE("mu_s " << friction << ": slip at " << angle / degree << " deg after the approach, Coulomb "
+                      << std::atan(friction) / degree << " deg");
+      CHECK(angle > std::atan(friction));
+      CHECK(std::abs(angle - std::atan(friction)) < 0.5 * degree);
+    }
+  }
+
   TEST_CASE("drop test: a sphere dropped 200 mm on a rigid plate rebounds to e^2 h within 1 %") {
     for (double restitution : {0.2, 0.5}) {
       CAPTURE(restitution);
@@ -108,6 +126,22 @@ TEST_SUITE("validation") {
       CHECK(relative_error(result.drop_height, h) < 1e-4);  // first touch found by the motion
       CHECK(relative_error(result.rebound_height, restitution * restitution * h) < 0.01);
     }
+  }
+
+  TEST_CASE("drop test: started 2 mm above the plate at the speed of a 200 mm fall, the same drop and rebound") {
+    const double restitution = 0.3, r = 5e-3, h = 0.2, gap = 2e-3;
+    tilth::material_table materials;
+    const auto ball = materials.add(tilth::material::from_youngs_modulus("ball", 2500.0, 1e10, 0.3));
+    materials.set_default_interaction(restitution, 0.0, 0.0);
+    sim_type sim(materials, box_settings(1e-7));
+    sim.add_wall(tilth::plane::through(vec3(0, 0, -0.25), vec3::UnitZ(), ball));
+    const double speed = std::sqrt(2.0 * 9.81 * (h - gap));
+    sim.add_sphere({vec3(0, 0, -0.25 + r + gap), r, ball, vec3(0, 0, -speed)});
+    const auto result = tilth::run_drop(sim, tilth::tracked_spheres::from(sim.particles()));
+    REQUIRE(result.apex_time.has_value());
+    MESSAGE("drop " << result.drop_height << " m, rebound " << result.rebound_height << " m");
+    CHECK(relative_error(result.drop_height, h) < 1e-3);  // the release height from the start's speed
+    CHECK(relative_error(result.rebound_height, restitution * restitution * h) < 0.01);
   }
 
   TEST_CASE("rolling test: a sphere rolling past the foot with type A friction stops v0^2 / (2 (5/7) mu_r g) on") {

@@ -7,7 +7,8 @@
 //
 // First touch is found from the motion, not the geometry (a soil bin has no flat top): the first
 // look at which the centre's acceleration along gravity is less than half of g. With a look every
-// step that places it to within one step of fall (v dt).
+// step that places it to within one step of fall (v dt). A body that starts moving is released
+// from the top of its free flight (height + v^2 / 2g): the same drop without the fall's steps.
 #include <cmath>
 #include <optional>
 
@@ -45,7 +46,11 @@ drop_result run_drop(Simulation& sim, const tracked_spheres& body, const drop_se
   const double look = static_cast<double>(s.look_every) * sim.time_step();
   const auto looks = static_cast<std::uint64_t>(std::ceil(s.max_time / look));
   tracked_state previous = body.measure(sim);
-  const double release = previous.position.dot(up);
+  // The release height of a body that starts moving: the apex of its free flight (its height
+  // plus v^2 / 2g along gravity), so a run may start just above the surface at the speed of the
+  // fall instead of simulating the fall.
+  const double start_speed = previous.velocity.dot(up);
+  const double release = previous.position.dot(up) + start_speed * start_speed / (2.0 * g);
   drop_result out;
   double touch = 0.0, highest = 0.0;
   bool rising = false;

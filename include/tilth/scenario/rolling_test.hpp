@@ -41,8 +41,11 @@ struct rolling_result {
   double top_speed = 0.0;          ///< m/s
 };
 
-template <class Simulation>
-rolling_result run_rolling(Simulation& sim, const tracked_spheres& body, const rolling_settings& s) {
+/// `watch(time, state)` sees every look (progress, logs).
+template <class Simulation, class Watch = void (*)(double, const tracked_state&)>
+rolling_result run_rolling(
+    Simulation& sim, const tracked_spheres& body, const rolling_settings& s,
+    Watch&& watch = [](double, const tracked_state&) {}) {
   s.validate();
   const vec3 along = s.direction.normalized();
   const double dt = sim.time_step();
@@ -54,6 +57,7 @@ rolling_result run_rolling(Simulation& sim, const tracked_spheres& body, const r
   for (std::uint64_t k = 0; k < looks; ++k) {
     sim.run(every);
     const tracked_state now = body.measure(sim);
+    watch(sim.time(), now);
     const double speed = now.velocity.norm();
     if (!std::isfinite(speed) || !std::isfinite(now.position.squaredNorm()))
       throw parameter_error("rolling body state", speed, "finite (the run diverged)");

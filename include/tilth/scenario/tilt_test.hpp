@@ -22,7 +22,12 @@
 namespace tilth {
 
 struct tilt_settings {
-  double start_angle = 0.0;                            ///< rad: the base's angle as the body is placed
+  double start_angle = 0.0;  ///< rad: the base's angle as the hold begins
+  /// s: when the hold begins (the simulation's clock; a scene prepared first starts later)
+  double start_time = 0.0;
+  /// rad/s at which the base turns from level to start_angle just before start_time; 0: the
+  /// base was built at start_angle. A level bed is prepared level, then turned near the slip.
+  double approach_rate = 0.0;
   double hold_time = 0.2;                              ///< s at the start angle (the body comes to rest)
   double rate = 0.5 * std::numbers::pi / 180.0;        ///< rad/s of the tilt
   double max_angle = 60.0 * std::numbers::pi / 180.0;  ///< rad: no slip by then is a result, not an error
@@ -31,6 +36,11 @@ struct tilt_settings {
 
   void validate() const {
     check::in_closed("tilt start-angle", start_angle, 0.0, 0.5 * std::numbers::pi);
+    check::non_negative("tilt start-time", start_time);
+    check::non_negative("tilt approach-rate", approach_rate);
+    if (approach_rate > 0.0 && start_angle / approach_rate > start_time)
+      throw parameter_error("tilt approach-rate", approach_rate,
+                            "at least start-angle / start-time (the turn to the start angle begins at t >= 0)");
     check::non_negative("tilt hold-time", hold_time);
     check::positive("tilt rate", rate);
     if (!(max_angle > start_angle && max_angle <= 0.5 * std::numbers::pi))
@@ -39,7 +49,9 @@ struct tilt_settings {
     check::positive("tilt sample-interval", sample_interval);
   }
   /// The base's angle at time t (the tilt starts after the hold).
-  [[nodiscard]] double angle_at(double t) const { return start_angle + rate * std::max(0.0, t - hold_time); }
+  [[nodiscard]] double angle_at(double t) const {
+    return start_angle + rate * std::max(0.0, t - start_time - hold_time);
+  }
 };
 
 /// The base's motion for the engine: still during the hold, then turning at the rate.
@@ -47,7 +59,13 @@ inline wall_motion tilt_motion(const vec3& axis_point, const vec3& axis, const t
   wall_motion m;
   m.axis_point = axis_point;
   m.axis = axis.normalized();
-  m.angular_speed = [hold = s.hold_time, rate = s.rate](double t) { return t < hold ? 0.0 : rate; };
+  const double approach_start = s.approach_rate > 0.0 ? s.start_time - s.start_angle / s.approach_rate : s.start_time;
+  m.angular_speed = [approach_start, start = s.start_time, hold = s.hold_time, rate = s.rate,
+                     approach = s.approach_rate](double t) {
+    if (t < approach_start) return 0.0;
+    if (t < start) return approach;
+    return t < start + hold ? 0.0 : rate;
+  };
   return m;
 }
 
@@ -64,11 +82,13 @@ struct tilt_result {
 };
 
 /// Runs the tilt: the base must have been added with tilt_motion(axis_point, axis, s), the body
-/// placed at rest on it at s.start_angle. The body's displacement is measured in the base frame
+/// placed on it (it comes to rest in the hold); the simulation's clock at most s.start_time. The body's displacement is measured in the base frame
 /// from the end of the hold.
-template <class Simulation>
-tilt_result run_tilt(Simulation& sim, const tracked_spheres& body, const vec3& axis_point, const vec3& axis,
-                     const tilt_settings& s) {
+/// `watch(sample)` sees every look (progress, logs).
+template <class Simulation, class Watch = void (*)(const tilt_sample&)>
+tilt_result run_tilt(
+    Simulation& sim, const tracked_spheres& body, const vec3& axis_point, const vec3& axis, const tilt_settings& s,
+    Watch&& watch = [](const tilt_sample&) {}) {
   s.validate();
   check::finite("tilt axis", axis);
   if (!(axis.norm() > 0.0)) throw parameter_error("tilt axis length", axis.norm(), "(0, inf)");
@@ -80,7 +100,10 @@ tilt_result run_tilt(Simulation& sim, const tracked_spheres& body, const vec3& a
     const double turned = s.angle_at(t) - s.start_angle;
     return vec3(Eigen::AngleAxisd(-turned, unit) * (body.measure(sim).position - axis_point));
   };
-  sim.run(static_cast<std::uint64_t>(std::ceil(s.hold_time / dt)));
+  if (sim.time() > s.start_time + 0.5 * dt)
+    throw parameter_error("tilt start-time", s.start_time,
+                          "[" + detail::format_number(sim.time()) + ", inf) s: the simulation's clock is past it");
+  sim.run(static_cast<std::uint64_t>(std::ceil((s.start_time + s.hold_time - sim.time()) / dt)));
   const vec3 reference = in_base_frame(sim.time());
   tilt_result out;
   const auto max_steps = static_cast<std::uint64_t>(std::ceil((s.max_angle - s.start_angle) / s.rate / dt)) + every;
@@ -89,6 +112,7 @@ tilt_result run_tilt(Simulation& sim, const tracked_spheres& body, const vec3& a
     const double t = sim.time();
     const double moved = (in_base_frame(t) - reference).norm();
     out.samples.push_back({t, s.angle_at(t), moved});
+    watch(out.samples.back());
     if (!std::isfinite(moved)) throw parameter_error("tilted body position", moved, "finite (the run diverged)");
     if (moved > s.slip_threshold) {
       const double angle = s.angle_at(t);
