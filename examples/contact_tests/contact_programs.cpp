@@ -50,6 +50,10 @@ void add_contact_options(CLI::App& app, contact_test t, contact_test_options& o,
   app.add_option("--straw-length", o.straw_length, "m, the straw segment (not in the study)")
       ->capture_default_str()
       ->check(CLI::Range(5e-3, 0.2));
+  app.add_option("--bed-pressure", o.bed_pressure,
+                 "Pa of a plate that consolidates the level bed before it bonds (0: settled only; not the incline)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1e6));
   app.add_option("--bed-depth", o.bed_depth, "m of soil in the bed")
       ->capture_default_str()
       ->check(CLI::Range(2e-3, 0.1));
@@ -204,6 +208,10 @@ int calibrate_contact_main(int argc, char** argv) {
   app.add_option("--straw-length", o.straw_length, "m, the straw segment (not in the study)")
       ->capture_default_str()
       ->check(CLI::Range(5e-3, 0.2));
+  app.add_option("--bed-pressure", o.bed_pressure,
+                 "Pa of a plate that consolidates the level beds before they bond (0: settled only)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1e6));
   app.add_flag("--check-step", ss.check_step, "each test also runs its middle value at half the step");
   app.add_flag("--check-rate", ss.check_rate, "the tilting test also runs its middle value at half the rate");
   app.add_flag("--quiet", ss.quiet, "no progress lines");

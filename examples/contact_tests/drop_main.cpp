@@ -1,4 +1,5 @@
-// tilth-drop-test: the straw dropped 200 mm onto a bed of bonded soil; a sweep of the straw-soil restitution aga
+// tilth-drop-test: the straw dropped 200 mm onto a bed of bonded soil; a sweep of the straw-soil
+// restitution against the measured rebound restitution 0.26 (Xu et al. 2024, §5).
 // See examples/contact_tests/README.md.
 #include "contact_programs.hpp"
 

@@ -1,4 +1,5 @@
-// tilth-rolling-test: the straw rolled from 7 cm down a 30 deg soil incline onto level soil; a sweep of the stra
+// tilth-rolling-test: the straw rolled from 7 cm down a 30 deg soil incline onto level soil; a
+// sweep of the straw-soil rolling friction against the distance 8.38 cm (Xu et al. 2024, §5).
 // See examples/contact_tests/README.md.
 #include "contact_programs.hpp"
 

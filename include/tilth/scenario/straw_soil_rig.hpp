@@ -268,6 +268,43 @@ class straw_soil_rig {
     settle_time_ = sim_->time() - start;
   }
 
+  /// Consolidates a level bed as a laboratory bin is prepared: a steel plate over the whole bin
+  /// comes down at `speed` until the mean pressure on it reaches `pressure`, holds for `hold`,
+  /// goes back up until it no longer touches, and is put away; the bed then settles again.
+  /// Returns the bed's top after it (m). For a level floor only.
+  double consolidate(double pressure, double speed = 0.05, double hold = 0.02, double max_time = 0.5) {
+    check::positive("bed pressure", pressure);
+    check::positive("consolidation speed", speed);
+    const auto& f = setup_.floor;
+    for (const auto& point : f)
+      if (point.z != f.front().z)
+        throw parameter_error("bed pressure", pressure, "0 on a floor that is not level (a plate presses a level bed)");
+    const double area = (f.back().x - f.front().x) * setup_.width;
+    const auto velocity = std::make_shared<double>(-speed);
+    const double top = bed_top(0.5 * (f.front().x + f.back().x), 0.5 * (f.back().x - f.front().x) + 1.0);
+    const std::size_t plate = sim_->add_wall(plane::through(vec3(0, 0, top + 1e-3), -vec3::UnitZ(), steel_));
+    sim_->set_wall_motion(plate, [velocity](double) { return vec3(0, 0, *velocity); });
+    const auto load = [&](const simulation_type& x) { return x.wall_force(plate).z() / area; };
+    const auto limit = static_cast<std::uint64_t>(max_time / sim_->time_step());
+    sim_->run(
+        limit, [](const auto&) {}, 1, [&](const auto& x) { return load(x) >= pressure; });
+    if (load(*sim_) < pressure)
+      throw parameter_error("bed pressure", pressure,
+                            "a pressure the plate reaches within " + detail::format_number(max_time) +
+                                " s (it reached " + detail::format_number(load(*sim_)) + " Pa)");
+    *velocity = 0.0;
+    sim_->run(static_cast<std::uint64_t>(hold / sim_->time_step()));
+    consolidation_pressure_ = load(*sim_);
+    *velocity = speed;
+    sim_->run(
+        limit, [](const auto&) {}, 1, [&](const auto& x) { return load(x) <= 0.0; });
+    *velocity = 0.0;
+    sim_->set_wall_point(plate, vec3(0, 0, top_ + 0.2));  // away from the bed and the straw
+    check_runaway("consolidation");
+    settle();
+    return bed_top(0.5 * (f.front().x + f.back().x), 0.5 * (f.back().x - f.front().x) + 1.0);
+  }
+
   /// The highest point of the bed's spheres within `half_x` of x (and across the bin), m; the
   /// floor's height there when none is.
   [[nodiscard]] double bed_top(double x, double half_x) const {
@@ -360,6 +397,8 @@ class straw_soil_rig {
   [[nodiscard]] std::size_t straw_spheres() const noexcept { return straw_spheres_; }
   [[nodiscard]] double straw_mass() const noexcept { return straw_mass_; }
   [[nodiscard]] double settle_time() const noexcept { return settle_time_; }
+  /// The plate's pressure at the end of the hold (Pa; 0: not consolidated).
+  [[nodiscard]] double consolidation_pressure() const noexcept { return consolidation_pressure_; }
   /// The bonds' share of the step: their stiffest period / steps_per_bond_period (s).
   [[nodiscard]] double bond_step() const noexcept { return bond_step_; }
   [[nodiscard]] bool rigid() const noexcept { return setup_.straw_body == straw_body_kind::rigid; }
@@ -466,7 +505,8 @@ class straw_soil_rig {
   material_id skin_ = 0, pulp_ = 0, soil_ = 0, steel_ = 0;
   std::unique_ptr<simulation_type> sim_;
   std::size_t floor_surface_ = 0, soil_spheres_ = 0, straw_spheres_ = 0;
-  double top_ = 0.0, bond_step_ = 0.0, soil_volume_ = 0.0, straw_mass_ = 0.0, settle_time_ = 0.0;
+  double top_ = 0.0, consolidation_pressure_ = 0.0, bond_step_ = 0.0, soil_volume_ = 0.0, straw_mass_ = 0.0,
+         settle_time_ = 0.0;
   bool straw_ = false;
 };
 

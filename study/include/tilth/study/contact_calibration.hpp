@@ -79,6 +79,9 @@ struct contact_test_options {
   double straw_length = 0.03;  ///< m (the compression specimen's)
   double margin = 0.01;        ///< m of bed beyond the straw on each side
   double bed_depth = 6e-3;     ///< m
+  /// Pa of a plate that consolidates a level bed before it bonds (0: settled only, the study's
+  /// "settled" bin); the rolling test's incline is never consolidated.
+  double bed_pressure = 0.0;
   /// The coefficients held while one is swept (the study's: drop e = ?, mu_s = mu_r = 0;
   /// tilt e = 0.2, mu_r = 0; rolling e = 0.2, mu_s = 0.4). The programs set them per test.
   straw_soil_contact held;
@@ -99,6 +102,7 @@ struct contact_test_options {
     check::positive("straw length", straw_length);
     check::positive("margin", margin);
     check::positive("bed depth", bed_depth);
+    check::non_negative("bed pressure", bed_pressure);
     held.validate("held straw-soil");
     check::positive("drop height", drop_height);
     if (!(tilt_rate > 0.0 && tilt_rate <= 30.0)) throw parameter_error("tilt rate", tilt_rate, "(0, 30] deg/s");
@@ -122,8 +126,8 @@ inline std::string run_key(contact_test t, double value, std::uint64_t seed, con
   std::ostringstream k;
   k.precision(17);
   k << "v1 " << info(t).name << ' ' << value << ' ' << seed << ' ' << static_cast<int>(o.straw_body) << ' '
-    << o.straw_length << ' ' << o.margin << ' ' << o.bed_depth << ' ' << o.held.restitution << ' '
-    << o.held.static_friction << ' ' << o.held.rolling_friction << ' ' << o.held.surface_energy << ' ';
+    << o.straw_length << ' ' << o.margin << ' ' << o.bed_depth << ' ' << o.bed_pressure << ' ' << o.held.restitution
+    << ' ' << o.held.static_friction << ' ' << o.held.rolling_friction << ' ' << o.held.surface_energy << ' ';
   switch (t) {
     case contact_test::drop:
       k << o.drop_height;
@@ -245,6 +249,7 @@ inline contact_run run_contact_test(contact_test t, double value, std::uint64_t 
     };
     straw_soil_rig rig(s, motion);
     rig.settle();
+    if (o.bed_pressure > 0.0) d["bed_top_after_consolidation_m"] = rig.consolidate(o.bed_pressure);
     report(0.2);
     const double top = rig.bed_top(0.0, 0.5 * o.straw_length);
     const auto straw = rig.add_straw(vec3(0, 0, top + radius + 1e-3), vec3::UnitX());
@@ -280,6 +285,8 @@ inline contact_run run_contact_test(contact_test t, double value, std::uint64_t 
   } else {
     straw_soil_rig rig(s);
     rig.settle();
+    if (o.bed_pressure > 0.0 && t == contact_test::drop)
+      d["bed_top_after_consolidation_m"] = rig.consolidate(o.bed_pressure);
     report(0.2);
     if (t == contact_test::drop) {
       // Released from drop_height: started 2 mm above the bed at the speed of the fall (the same
@@ -605,7 +612,8 @@ inline nlohmann::ordered_json write_sweep(const contact_sweep_result& r, const c
   std::ostringstream gp;
   gp << gnuplot_datablock("$runs", runs.str()) << gnuplot_datablock("$means", means.str());
   gp << "set xlabel " << gnuplot_string(std::string("straw-soil ") + in.parameter + " (-)") << "\nset ylabel "
-     << gnuplot_string(in.response_label) << "\nset grid\nset key top left\nset title "
+     << gnuplot_string(in.response_label)
+     << "\nset grid\nset key below\nset offsets 0, 0, graph 0.08, graph 0.08\nset title "
      << gnuplot_string(std::string(in.name) + " test: simulated response against the straw-soil " + in.parameter)
      << '\n';
   if (r.crossing)

@@ -32,7 +32,7 @@ class progress_meter {
       : label_(std::move(label)), total_(total), enabled_(enabled), start_(clock::now()), last_(start_) {}
 
   void update(std::uint64_t done) {
-    if (!enabled_) return;
+    if (!enabled_ || finished_) return;
     const auto now = clock::now();
     if (done < total_ && now - last_ < progress_interval()) return;
     last_ = now;
@@ -43,6 +43,7 @@ class progress_meter {
     std::fprintf(stderr, "%s%s %5.1f %%  elapsed %s  ETA %s%s", progress_line_start(), label_.c_str(), 100.0 * fraction,
                  clock_text(elapsed).c_str(), eta.c_str(), progress_line_end());
     if (done >= total_ && stderr_is_terminal()) std::fprintf(stderr, "\n");
+    finished_ = done >= total_;  // the last line once
     std::fflush(stderr);
   }
 
@@ -61,6 +62,7 @@ class progress_meter {
   std::string label_;
   std::uint64_t total_;
   bool enabled_;
+  bool finished_ = false;
   clock::time_point start_, last_;
 };
 
