@@ -23,13 +23,23 @@ namespace {
 namespace fs = std::filesystem;
 using tilth::detail::format_number;
 
-/// --straw bonded|rigid.
-void add_straw_option(CLI::App& app, contact_test_options& o) {
+/// The options a test program and the calibration share: seed, jobs, output, the straw, the bed.
+void add_run_options(CLI::App& app, contact_test_options& o, contact_sweep_settings& ss, std::string& out) {
+  app.add_option("--seed", o.seed, "the first bed's seed")->capture_default_str();
+  app.add_option("--jobs", ss.jobs, "runs at once (one thread each)")->capture_default_str()->check(CLI::Range(1, 256));
+  app.add_option("--out", out, "output folder")->capture_default_str();
   app.add_option_function<std::string>(
          "--straw",
          [&o](const std::string& v) { o.straw_body = v == "rigid" ? straw_body_kind::rigid : straw_body_kind::bonded; },
          "the straw: bonded (the calibrated bonded segment, default) or rigid (its spheres as one body)")
       ->check(CLI::IsMember({"bonded", "rigid"}));
+  app.add_option("--straw-length", o.straw_length, "m, the straw segment (not in the study)")
+      ->capture_default_str()
+      ->check(CLI::Range(5e-3, 0.2));
+  app.add_option("--bed-pressure", o.bed_pressure,
+                 "Pa of a plate that consolidates a level bed before it bonds (0: settled only; never the incline)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1e6));
 }
 
 /// The options every contact test has; `held_*` are the coefficients the test holds.
@@ -43,17 +53,7 @@ void add_contact_options(CLI::App& app, contact_test t, contact_test_options& o,
   app.add_option("--repeats", ss.repeats, "runs per value, on beds of seeds seed, seed + 1, ...")
       ->capture_default_str()
       ->check(CLI::Range(1, 100));
-  app.add_option("--seed", o.seed, "the first bed's seed")->capture_default_str();
-  app.add_option("--jobs", ss.jobs, "runs at once (one thread each)")->capture_default_str()->check(CLI::Range(1, 256));
-  app.add_option("--out", out, "output folder")->capture_default_str();
-  add_straw_option(app, o);
-  app.add_option("--straw-length", o.straw_length, "m, the straw segment (not in the study)")
-      ->capture_default_str()
-      ->check(CLI::Range(5e-3, 0.2));
-  app.add_option("--bed-pressure", o.bed_pressure,
-                 "Pa of a plate that consolidates the level bed before it bonds (0: settled only; not the incline)")
-      ->capture_default_str()
-      ->check(CLI::Range(0.0, 1e6));
+  add_run_options(app, o, ss, out);
   app.add_option("--bed-depth", o.bed_depth, "m of soil in the bed")
       ->capture_default_str()
       ->check(CLI::Range(2e-3, 0.1));
@@ -201,17 +201,7 @@ int calibrate_contact_main(int argc, char** argv) {
   app.add_option("--repeats", ss.repeats, "runs per sweep value (default fidelity), beds of seeds seed, seed + 1, ...")
       ->capture_default_str()
       ->check(CLI::Range(1, 100));
-  app.add_option("--seed", o.seed, "the first bed's seed")->capture_default_str();
-  app.add_option("--jobs", ss.jobs, "runs at once (one thread each)")->capture_default_str()->check(CLI::Range(1, 256));
-  app.add_option("--out", out, "output folder")->capture_default_str();
-  add_straw_option(app, o);
-  app.add_option("--straw-length", o.straw_length, "m, the straw segment (not in the study)")
-      ->capture_default_str()
-      ->check(CLI::Range(5e-3, 0.2));
-  app.add_option("--bed-pressure", o.bed_pressure,
-                 "Pa of a plate that consolidates the level beds before they bond (0: settled only)")
-      ->capture_default_str()
-      ->check(CLI::Range(0.0, 1e6));
+  add_run_options(app, o, ss, out);
   app.add_flag("--check-step", ss.check_step, "each test also runs its middle value at half the step");
   app.add_flag("--check-rate", ss.check_rate, "the tilting test also runs its middle value at half the rate");
   app.add_flag("--quiet", ss.quiet, "no progress lines");

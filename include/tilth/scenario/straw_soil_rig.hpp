@@ -453,33 +453,12 @@ class straw_soil_rig {
     pair(pulp_, soil_, ps.restitution, ps.static_friction, ps.rolling_friction, ps.surface_energy);
   }
 
-  /// Families 0-2: the straw's (skin_skin, skin_pulp, pulp_pulp); 3: soil_soil.
+  /// Families 0-2: the straw's (skin_skin, skin_pulp, pulp_pulp); 3: soil_soil. A rigid straw's
+  /// members are one body, and no bond forms inside a body.
   [[nodiscard]] bond_table make_bonds() const {
     bond_table t(table_.size());
-    const auto family = [](const char* name, double sn, double st, double sc, double tc) {
-      bond_parameters p;
-      p.family = name;
-      p.normal_stiffness_per_area = sn;
-      p.shear_stiffness_per_area = st;
-      p.critical_normal_stress = sc;
-      p.critical_shear_stress = tc;
-      p.radius_rule = bond_radius_rule::contact_radius_mean;
-      return p;
-    };
-    const auto& b = setup_.straw_bonds;
-    const auto& so = setup_.soil;
-    if (setup_.straw_body == straw_body_kind::bonded) {
-      t.set(skin_, skin_, family("skin_skin", b.A1, b.B1, b.C1, b.D1));
-      t.set(skin_, pulp_, family("skin_pulp", b.A2, b.B2, b.C2, b.D2));
-      t.set(pulp_, pulp_, family("pulp_pulp", b.A3, b.B3, b.C3, b.D3));
-    } else {  // placeholders that keep the family numbers; a rigid straw's members never bond
-      t.set(pulp_, steel_, family("skin_skin", b.A1, b.B1, b.C1, b.D1));
-      t.set(skin_, steel_, family("skin_pulp", b.A2, b.B2, b.C2, b.D2));
-      t.set(steel_, steel_, family("pulp_pulp", b.A3, b.B3, b.C3, b.D3));
-    }
-    t.set(soil_, soil_,
-          family("soil_soil", so.bond_normal_stiffness_per_area, so.bond_shear_stiffness_per_area,
-                 so.bond_critical_normal_stress, so.bond_critical_shear_stress));
+    set_straw_bond_families(t, skin_, pulp_, setup_.straw_bonds);
+    t.set(soil_, soil_, soil_bond_family(setup_.soil));
     return t;
   }
 

@@ -127,10 +127,9 @@ inline soil_materials make_soil_materials(const soil_parameters& p = {}) {
   return m;
 }
 
-/// One bond family, soil-soil (index 0), R_B the mean of the two contact radii.
-inline bond_table make_soil_bonds(const soil_materials& m, const soil_parameters& p = {}) {
+/// The soil-soil bond family, R_B the mean of the two contact radii.
+inline bond_parameters soil_bond_family(const soil_parameters& p = {}) {
   p.validate();
-  bond_table t(m.table.size());
   bond_parameters f;
   f.family = "soil_soil";
   f.normal_stiffness_per_area = p.bond_normal_stiffness_per_area;
@@ -138,7 +137,13 @@ inline bond_table make_soil_bonds(const soil_materials& m, const soil_parameters
   f.critical_normal_stress = p.bond_critical_normal_stress;
   f.critical_shear_stress = p.bond_critical_shear_stress;
   f.radius_rule = bond_radius_rule::contact_radius_mean;
-  t.set(m.soil, m.soil, f);
+  return f;
+}
+
+/// One bond family, soil-soil (index 0).
+inline bond_table make_soil_bonds(const soil_materials& m, const soil_parameters& p = {}) {
+  bond_table t(m.table.size());
+  t.set(m.soil, m.soil, soil_bond_family(p));
   return t;
 }
 

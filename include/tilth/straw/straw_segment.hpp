@@ -180,10 +180,10 @@ inline straw_materials make_straw_materials(const straw_material_parameters& p =
   return m;
 }
 
-/// The three bond families (index 0: skin_skin, 1: skin_pulp, 2: pulp_pulp), R_B from the
-/// contact radii.
-inline bond_table make_straw_bonds(const straw_materials& m, const straw_bond_parameters& b) {
-  bond_table t(m.table.size());
+/// Sets the three straw bond families on `t` for the materials `skin` and `pulp`, in this order
+/// (their indices follow the table's earlier families): skin_skin, skin_pulp, pulp_pulp; R_B
+/// from the contact radii.
+inline void set_straw_bond_families(bond_table& t, material_id skin, material_id pulp, const straw_bond_parameters& b) {
   auto family = [](const char* name, double sn, double st, double sc, double tc) {
     bond_parameters p;
     p.family = name;
@@ -194,9 +194,16 @@ inline bond_table make_straw_bonds(const straw_materials& m, const straw_bond_pa
     p.radius_rule = bond_radius_rule::contact_radius_mean;
     return p;
   };
-  t.set(m.skin, m.skin, family("skin_skin", b.A1, b.B1, b.C1, b.D1));
-  t.set(m.skin, m.pulp, family("skin_pulp", b.A2, b.B2, b.C2, b.D2));
-  t.set(m.pulp, m.pulp, family("pulp_pulp", b.A3, b.B3, b.C3, b.D3));
+  t.set(skin, skin, family("skin_skin", b.A1, b.B1, b.C1, b.D1));
+  t.set(skin, pulp, family("skin_pulp", b.A2, b.B2, b.C2, b.D2));
+  t.set(pulp, pulp, family("pulp_pulp", b.A3, b.B3, b.C3, b.D3));
+}
+
+/// The three bond families (index 0: skin_skin, 1: skin_pulp, 2: pulp_pulp), R_B from the
+/// contact radii.
+inline bond_table make_straw_bonds(const straw_materials& m, const straw_bond_parameters& b) {
+  bond_table t(m.table.size());
+  set_straw_bond_families(t, m.skin, m.pulp, b);
   return t;
 }
 

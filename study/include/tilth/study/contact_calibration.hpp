@@ -178,6 +178,11 @@ inline straw_soil_setup scene(contact_test t, double value, std::uint64_t seed, 
   return s;
 }
 
+/// A number, or null.
+inline nlohmann::ordered_json json_or_null(const std::optional<double>& x) {
+  return x ? nlohmann::ordered_json(*x) : nlohmann::ordered_json(nullptr);
+}
+
 /// One run's result (SI), stored as result.json.
 struct contact_run {
   double parameter = 0.0;
@@ -192,10 +197,7 @@ inline nlohmann::ordered_json to_json(const contact_run& r, const std::string& k
   j["settings_key"] = key;
   j["parameter"] = r.parameter;
   j["seed"] = r.seed;
-  if (r.response)
-    j["response"] = *r.response;
-  else
-    j["response"] = nullptr;
+  j["response"] = json_or_null(r.response);
   j["reason"] = r.reason;
   j["details"] = r.details;
   return j;
@@ -564,10 +566,7 @@ inline nlohmann::ordered_json write_sweep(const contact_sweep_result& r, const c
     nlohmann::ordered_json p;
     p["parameter"] = s.parameter;
     p["mean"] = s.mean;
-    if (s.standard_deviation)
-      p["standard_deviation"] = *s.standard_deviation;
-    else
-      p["standard_deviation"] = nullptr;
+    p["standard_deviation"] = json_or_null(s.standard_deviation);
     p["repeats"] = s.repeats;
     points.push_back(p);
   }
@@ -576,10 +575,7 @@ inline nlohmann::ordered_json write_sweep(const contact_sweep_result& r, const c
     if (!run.response) failed.push_back({{"parameter", run.parameter}, {"seed", run.seed}, {"reason", run.reason}});
   if (r.crossing) {
     j["calibrated"] = r.crossing->parameter;
-    if (r.crossing->uncertainty)
-      j["uncertainty"] = *r.crossing->uncertainty;
-    else
-      j["uncertainty"] = nullptr;
+    j["uncertainty"] = json_or_null(r.crossing->uncertainty);
     j["crossings"] = r.crossing->crossings;
   } else {
     j["calibrated"] = nullptr;
@@ -589,7 +585,7 @@ inline nlohmann::ordered_json write_sweep(const contact_sweep_result& r, const c
     if (!half) return;
     nlohmann::ordered_json c;
     c["at"] = r.check_value;
-    c["base"] = r.check_base ? nlohmann::ordered_json(*r.check_base) : nlohmann::ordered_json(nullptr);
+    c["base"] = json_or_null(r.check_base);
     c["half"] = *half;
     if (r.check_base) {
       c["relative_change"] = *half / *r.check_base - 1.0;
@@ -613,7 +609,8 @@ inline nlohmann::ordered_json write_sweep(const contact_sweep_result& r, const c
   gp << gnuplot_datablock("$runs", runs.str()) << gnuplot_datablock("$means", means.str());
   gp << "set xlabel " << gnuplot_string(std::string("straw-soil ") + in.parameter + " (-)") << "\nset ylabel "
      << gnuplot_string(in.response_label)
-     << "\nset grid\nset key below\nset offsets 0, 0, graph 0.08, graph 0.08\nset title "
+     << "\nset grid\nset key outside right top vertical\nset offsets graph 0.04, graph 0.04, graph 0.08, graph "
+        "0.08\nset title "
      << gnuplot_string(std::string(in.name) + " test: simulated response against the straw-soil " + in.parameter)
      << '\n';
   if (r.crossing)
