@@ -159,10 +159,12 @@ if(TILTH_BUILD_EXAMPLES)
   add_test(NAME program.tilth-rolling-test.bad-incline
            COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:tilth-rolling-test>;--incline-angle;75;--out;${CMAKE_CURRENT_BINARY_DIR}/rolling-bad"
                    -DEXPECT_RC=2 "-DEXPECT_STDERR=--incline-angle: Value 75" -P ${CMAKE_CURRENT_SOURCE_DIR}/programs/expect_exit.cmake)
-  add_test(NAME program.tilth-drop-test.small COMMAND tilth-drop-test --straw rigid --straw-length 0.01 --values 0.3,0.9
-           --repeats 1 --jobs 2 --quiet --out ${CMAKE_CURRENT_BINARY_DIR}/drop-small)
-  set_tests_properties(program.tilth-drop-test.small PROPERTIES LABELS long TIMEOUT 1200
-                       PASS_REGULAR_EXPRESSION "0\\.3 +0\\.[0-9]+.*\n +0\\.9 +0\\.[0-9]+")
+  # The small sweep on a consolidated bed (a 1 cm straw sinks into a settled one and has no
+  # rebound above its touch point): the rebound rises with the pair value and stays below it.
+  add_test(NAME program.tilth-drop-test.small
+           COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:tilth-drop-test>;--straw;rigid;--straw-length;0.01;--bed-pressure;5000;--values;0.3,0.9;--repeats;1;--jobs;2;--quiet;--out;${CMAKE_CURRENT_BINARY_DIR}/drop-small"
+                   -DOUT=${CMAKE_CURRENT_BINARY_DIR}/drop-small -P ${CMAKE_CURRENT_SOURCE_DIR}/programs/check_drop_sweep.cmake)
+  set_tests_properties(program.tilth-drop-test.small PROPERTIES LABELS long TIMEOUT 1200)
   # The long runs start from an empty folder: their run caches would replay what an older build
   # computed (the cache knows the settings, not the code).
   foreach(folder calibrate-quick shear-reduced drop-small)

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "contact_programs.hpp"
+#include "contact_runs.hpp"
 #include "tilth/io/atomic_file.hpp"
 #include "tilth/study/command_line.hpp"
 #include "tilth/study/contact_calibration.hpp"
@@ -91,9 +92,9 @@ int run_contact_program(contact_test t, const contact_test_options& o, const con
     const auto j = write_sweep(r, o, out);
     std::printf("%s test, straw-soil %s sweep (%s straw, %d repeat(s) a value):\n", in.name, in.parameter,
                 o.straw_body == straw_body_kind::bonded ? "bonded" : "rigid", ss.repeats);
-    std::printf("  %-10s %-12s %-12s %s\n", in.parameter, in.response, "s.d.", "repeats");
+    std::printf("  %-18s %-16s %-12s %s\n", in.parameter, in.response, "s.d.", "repeats");
     for (const auto& row : sweep_rows(r))
-      std::printf("  %-10s %-12s %-12s %s\n", row[0].c_str(), row[1].c_str(), row[2].c_str(), row[3].c_str());
+      std::printf("  %-18s %-16s %-12s %s\n", row[0].c_str(), row[1].c_str(), row[2].c_str(), row[3].c_str());
     for (const auto& run : r.runs)
       if (!run.response)
         std::printf("  no response at %s seed %llu: %s\n", detail::format_number(run.parameter).c_str(),
