@@ -38,6 +38,16 @@ inline std::function<void(const char*, double, double, double)>& watch_log() {
   return log;
 }
 
+/// What every run reports of its scene: the step, the steps, the particles and the straw's bonds.
+inline void scene_details(const straw_soil_rig& rig, nlohmann::ordered_json& d) {
+  d["time_step_s"] = rig.sim().time_step();
+  d["steps"] = rig.sim().step_count();
+  d["soil_particles"] = rig.soil_particles();
+  d["straw_spheres"] = rig.straw_spheres();
+  d["straw_bonds_formed"] = rig.straw_bonds_formed();
+  d["straw_bonds_intact"] = rig.straw_bonds_intact();
+}
+
 /// Runs one test on a fresh bed; `progress(fraction)` now and then.
 inline contact_run run_contact_test(contact_test t, double value, std::uint64_t seed, const contact_test_options& o,
                                     const std::function<void(double)>& progress = {}) {
@@ -105,12 +115,7 @@ inline contact_run run_contact_test(contact_test t, double value, std::uint64_t 
     } else {
       out.reason = "no slip up to " + detail::format_number(tilt.max_angle / degree) + " deg";
     }
-    d["time_step_s"] = rig.sim().time_step();
-    d["steps"] = rig.sim().step_count();
-    d["soil_particles"] = rig.soil_particles();
-    d["straw_spheres"] = rig.straw_spheres();
-    d["straw_bonds_formed"] = rig.straw_bonds_formed();
-    d["straw_bonds_intact"] = rig.straw_bonds_intact();
+    scene_details(rig, d);
   } else {
     straw_soil_rig rig(s);
     rig.settle();
@@ -136,7 +141,6 @@ inline contact_run run_contact_test(contact_test t, double value, std::uint64_t 
       } else {
         out.reason = r.touch_time ? "no rebound apex within max time" : "never touched the bed";
       }
-      d["time_step_s"] = rig.sim().time_step();
     } else {
       // The straw across the incline (axis along y), its lowest point release_height above the
       // flat bed's top, just clear of the incline's bed.
@@ -184,13 +188,8 @@ inline contact_run run_contact_test(contact_test t, double value, std::uint64_t 
             "reached the end of the flat (" + detail::format_number(o.flat_length) + " m): lengthen it (--flat-length)";
       else
         out.response = *r.distance;
-      d["time_step_s"] = rig.sim().time_step();
     }
-    d["steps"] = rig.sim().step_count();
-    d["soil_particles"] = rig.soil_particles();
-    d["straw_spheres"] = rig.straw_spheres();
-    d["straw_bonds_formed"] = rig.straw_bonds_formed();
-    d["straw_bonds_intact"] = rig.straw_bonds_intact();
+    scene_details(rig, d);
   }
   d["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
   return out;
