@@ -41,6 +41,8 @@ void add_run_options(CLI::App& app, contact_test_options& o, contact_sweep_setti
                  "Pa of a plate that consolidates a level bed before it bonds (0: settled only; never the incline)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1e6));
+  app.add_flag("--soil-size-is-diameter", o.soil_size_is_diameter,
+               "read the soil's radial size 2.2-3.0 mm as a diameter (default: a radius; docs/soil-model.md)");
 }
 
 /// The options every contact test has; `held_*` are the coefficients the test holds.

@@ -78,6 +78,9 @@ struct contact_test_options {
   /// Pa of a plate that consolidates a level bed before it bonds (0: settled only, the study's
   /// "settled" bin); the rolling test's incline is never consolidated.
   double bed_pressure = 0.0;
+  /// The soil's radial size 2.2-3.0 mm read as a diameter (particles half the size, eight
+  /// times as many) instead of a radius (docs/soil-model.md).
+  bool soil_size_is_diameter = false;
   /// The coefficients held while one is swept (the study's: drop e = ?, mu_s = mu_r = 0;
   /// tilt e = 0.2, mu_r = 0; rolling e = 0.2, mu_s = 0.4). The programs set them per test.
   straw_soil_contact held;
@@ -122,8 +125,9 @@ inline std::string run_key(contact_test t, double value, std::uint64_t seed, con
   std::ostringstream k;
   k.precision(17);
   k << "v1 " << info(t).name << ' ' << value << ' ' << seed << ' ' << static_cast<int>(o.straw_body) << ' '
-    << o.straw_length << ' ' << o.margin << ' ' << o.bed_depth << ' ' << o.bed_pressure << ' ' << o.held.restitution
-    << ' ' << o.held.static_friction << ' ' << o.held.rolling_friction << ' ' << o.held.surface_energy << ' ';
+    << o.straw_length << ' ' << o.margin << ' ' << o.bed_depth << ' ' << o.bed_pressure << ' '
+    << o.soil_size_is_diameter << ' ' << o.held.restitution << ' ' << o.held.static_friction << ' '
+    << o.held.rolling_friction << ' ' << o.held.surface_energy << ' ';
   switch (t) {
     case contact_test::drop:
       k << o.drop_height;
@@ -146,6 +150,7 @@ inline straw_soil_setup scene(contact_test t, double value, std::uint64_t seed, 
   s.straw_body = o.straw_body;
   s.straw.length = o.straw_length;
   s.bed_depth = o.bed_depth;
+  s.soil_particles.radial_size_is_diameter = o.soil_size_is_diameter;
   s.seed = seed;
   s.skin_soil = o.held;
   switch (t) {
