@@ -127,34 +127,18 @@ class straw_soil_rig {
     double largest_member = 0.0;
     for (const auto& p : particles) largest_member = std::max(largest_member, maker_.make(p).shape.members[0].radius);
     sphere_filler filler(region, std::max(largest_member, 0.5 * reach), s.seed + 1);
-    random_stream& random = filler.random();
-    std::vector<vec3> arms;
+    const auto above_floor = [&](const vec3& x, double extent) {  // above the floor, within the column over it
+      const double z = floor_height(f, x.x());
+      return x.z() - extent >= z + 0.5 * reach && x.z() + extent <= z + column;
+    };
     for (const auto& particle : particles) {
       const soil_clump_type c = maker_.make(particle);
-      arms.clear();
-      double extent = 0.0;
-      for (const auto& m : c.shape.members) {
-        arms.push_back(m.offset - c.mass.centre_of_mass);
-        extent = std::max(extent, arms.back().norm() + m.radius);
-      }
-      const double r = c.shape.members[0].radius;
-      bool placed = false;
-      for (int attempt = 0; attempt < 20000 && !placed; ++attempt) {
-        const Eigen::Quaterniond q = random_orientation(random);
-        vec3 x;
-        if (!region.sample(random, extent, x)) break;
-        if (x.z() - extent < floor_height(f, x.x()) + 0.5 * reach || x.z() + extent > floor_height(f, x.x()) + column)
-          continue;  // above the floor, within the column over it
-        if (!std::all_of(arms.begin(), arms.end(), [&](const vec3& a) { return filler.free_at(x + q * a, r); }))
-          continue;
-        for (const vec3& a : arms) filler.add(x + q * a, r);
-        sim_->add_clump(c.shape, c.mass, soil_, x, q);
-        placed = true;
-      }
+      const auto placed = place_clump(c, region, filler, above_floor);
       if (!placed)
         throw parameter_error("soil particles", static_cast<double>(particles.size()),
                               "placeable above the floor: stopped at " + std::to_string(sim_->bodies().size()) +
                                   " (lower the bed depth or the solid fraction)");
+      sim_->add_clump(c.shape, c.mass, soil_, placed->first, placed->second);
       soil_volume_ += c.mass.volume;
     }
     soil_spheres_ = sim_->particles().size();

@@ -25,6 +25,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -35,6 +36,7 @@
 #include "tilth/core/errors.hpp"
 #include "tilth/core/parameter_checks.hpp"
 #include "tilth/core/random_stream.hpp"
+#include "tilth/factory/fill.hpp"
 #include "tilth/factory/size_distribution.hpp"
 #include "tilth/material/material_table.hpp"
 
@@ -194,6 +196,34 @@ struct soil_clump_type {
   clump_template shape;
   clump_mass_properties mass;
 };
+
+/// Where a clump goes in a random loose placement: a random orientation and a point of `region`
+/// (its extent inside), accepted by accept(centre, extent) and clear of every sphere the filler
+/// holds; its members are then added to the filler. None after `attempts` tries, or when the
+/// region has no room for the extent.
+template <class Accept>
+std::optional<std::pair<vec3, Eigen::Quaterniond>> place_clump(const soil_clump_type& c, const fill_region& region,
+                                                               sphere_filler& filler, Accept&& accept,
+                                                               int attempts = 20000) {
+  std::vector<vec3> arms;  // the members from the particle's centre of mass
+  double extent = 0.0;
+  for (const auto& m : c.shape.members) {
+    arms.push_back(m.offset - c.mass.centre_of_mass);
+    extent = std::max(extent, arms.back().norm() + m.radius);
+  }
+  const double r = c.shape.members[0].radius;
+  random_stream& random = filler.random();
+  for (int attempt = 0; attempt < attempts; ++attempt) {
+    const Eigen::Quaterniond q = random_orientation(random);
+    vec3 x;
+    if (!region.sample(random, extent, x)) break;
+    if (!accept(x, extent)) continue;
+    if (!std::all_of(arms.begin(), arms.end(), [&](const vec3& a) { return filler.free_at(x + q * a, r); })) continue;
+    for (const vec3& a : arms) filler.add(x + q * a, r);
+    return std::pair{x, q};
+  }
+  return std::nullopt;
+}
 
 /// The particles of a sample: `count` shapes in the shares asked for (largest remainder, so
 /// equal shares give equal numbers to within one), in an order shuffled by the seed, each with

@@ -193,32 +193,13 @@ class soil_shear_rig {
     law.rolling().integration = s.rolling_integration;
     sim_ = std::make_unique<simulation_type>(materials_.table, settings, law,
                                              verlet_list<linked_cell>(0.2 * largest_member), std::move(bonds));
-    random_stream& random = filler.random();
-    std::vector<vec3> arms;  // the members from the particle's centre of mass
     for (const soil_clump_type& c : clumps) {
-      arms.clear();
-      double extent = 0.0;
-      for (const auto& m : c.shape.members) {
-        arms.push_back(m.offset - c.mass.centre_of_mass);
-        extent = std::max(extent, arms.back().norm() + m.radius);
-      }
-      const double r = c.shape.members[0].radius;
-      bool placed = false;
-      for (int attempt = 0; attempt < 20000 && !placed; ++attempt) {
-        const Eigen::Quaterniond q = random_orientation(random);
-        vec3 x;
-        if (!column.sample(random, extent, x)) break;
-        const bool free =
-            std::all_of(arms.begin(), arms.end(), [&](const vec3& a) { return filler.free_at(x + q * a, r); });
-        if (!free) continue;
-        for (const vec3& a : arms) filler.add(x + q * a, r);
-        sim_->add_clump(c.shape, c.mass, materials_.soil, x, q);
-        placed = true;
-      }
+      const auto placed = place_clump(c, column, filler, [](const vec3&, double) { return true; });
       if (!placed)
         throw parameter_error("soil particles", static_cast<double>(particles_.size()),
                               "placeable in the loose column: stopped at " + std::to_string(sim_->bodies().size()) +
                                   " (lower the solid fraction)");
+      sim_->add_clump(c.shape, c.mass, materials_.soil, placed->first, placed->second);
     }
     floor_ = sim_->add_wall(plane::through(vec3::Zero(), vec3::UnitZ(), materials_.steel));
     lid_ = sim_->add_wall(plane::through(vec3(0, 0, column_height_ + 0.5 * H), -vec3::UnitZ(), materials_.steel));
