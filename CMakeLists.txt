@@ -93,9 +93,39 @@ if(TILTH_BUILD_EXAMPLES OR TILTH_BUILD_BENCH)
   add_library(tilth_programs INTERFACE)
   target_link_libraries(tilth_programs INTERFACE tilth::study tilth_project_flags CLI11::CLI11
                         nlohmann_json::nlohmann_json)
+  # The programs' code, compiled once: every example and bench program is a function in a
+  # namespace of its own (examples/program_entries.hpp, bench/programs.hpp) in this static
+  # library, and each executable is a one-line main. The library is two unity translation units
+  # (one per core of the CI machine), grouped by what their programs instantiate - the bonded
+  # straw and the DOE fits; the soil, JKR and clumps - because apart, the programs compiled the
+  # same engine, CLI11 and JSON code up to nine times (two thirds of their object code was
+  # duplicated). -DTILTH_PROGRAM_UNITY_BUILD=OFF compiles each program's file on its own.
+  set(tilth_straw_group "")
+  set(tilth_soil_group "")
+  if(TILTH_BUILD_EXAMPLES)
+    foreach(program calibrate_straw straw_compression doe)
+      list(APPEND tilth_straw_group examples/${program}/${program}.cpp)
+    endforeach()
+    foreach(program soil_shear impact settle contact_curve)
+      list(APPEND tilth_soil_group examples/${program}/${program}.cpp)
+    endforeach()
+    list(APPEND tilth_soil_group examples/contact_tests/contact_programs.cpp)
+  endif()
+  if(TILTH_BUILD_BENCH)
+    list(APPEND tilth_straw_group bench/programs.cpp)
+  endif()
+  add_library(tilth_program_code STATIC ${tilth_straw_group} ${tilth_soil_group})
+  target_link_libraries(tilth_program_code PUBLIC tilth_programs)
+  target_include_directories(tilth_program_code PUBLIC examples examples/contact_tests bench)
+  option(TILTH_PROGRAM_UNITY_BUILD "Compile the programs' code as two unity translation units" ON)
+  if(TILTH_PROGRAM_UNITY_BUILD)
+    set_target_properties(tilth_program_code PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
+    set_source_files_properties(${tilth_straw_group} PROPERTIES UNITY_GROUP straw)
+    set_source_files_properties(${tilth_soil_group} PROPERTIES UNITY_GROUP soil)
+  endif()
   function(tilth_add_program name source)
     add_executable(${name} ${source})
-    target_link_libraries(${name} PRIVATE tilth_programs)
+    target_link_libraries(${name} PRIVATE tilth_program_code)
   endfunction()
 endif()
 

@@ -1,8 +1,5 @@
-# The four bench programs' code is one translation unit (programs.cpp), compiled once into a
-# static library; each program is a one-line main. Apart, the four took about 50 s each at -O3.
-add_library(tilth_bench_programs STATIC programs.cpp)
-target_link_libraries(tilth_bench_programs PUBLIC tilth_programs)
+# The four bench programs' code is bench/programs.cpp, compiled once in the programs' library
+# (tilth_program_code, top-level CMakeLists.txt); each program is a one-line main.
 foreach(name settle dense bonded clumps)
-  add_executable(tilth-bench-${name} ${name}.cpp)
-  target_link_libraries(tilth-bench-${name} PRIVATE tilth_bench_programs)
+  tilth_add_program(tilth-bench-${name} ${name}.cpp)
 endforeach()

@@ -4,8 +4,12 @@
 // pure error (from replicated design points), corrected total; R^2, adjusted and predicted
 // R^2 (PRESS), adequate precision, standard deviation, mean, C.V. %; coefficients with
 // standard errors and 95 % intervals; the two-sided t limit of a Pareto chart of effects.
-// F and t distributions from Boost.Math. The fit uses a rank-revealing QR (Eigen): an
-// aliased or singular model is an error, never a number.
+// F and t distributions from Boost.Math. The fit solves the normal equations of the column-
+// equilibrated model matrix with Eigen's pivoted LDLT, which also gives (X^T X)^-1 and reveals
+// the rank: an aliased or singular model is an error, never a number. (The model matrix is in
+// coded factors, so its condition number is small - 1 for the two-level designs, under 10 for
+// Box-Behnken's quadratics - and squaring it costs nothing in precision; Eigen's column-pivoting
+// QR, used before, gave the same tables and compiled 5 s longer in every unit that fits.)
 #include <Eigen/Dense>
 #include <boost/math/distributions/fisher_f.hpp>
 #include <boost/math/distributions/students_t.hpp>
@@ -13,6 +17,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "tilth/core/errors.hpp"
@@ -53,12 +58,40 @@ inline anova_row make_row(std::string source, double sum_of_squares, int df) {
   return row;
 }
 
-inline double residual_sum_of_squares(const Eigen::MatrixXd& x, const Eigen::VectorXd& y) {
-  const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(x);
-  if (qr.rank() < x.cols())
-    throw parameter_error("model", "rank " + std::to_string(qr.rank()) + " of " + std::to_string(x.cols()) + " terms",
+/// A least-squares fit: coefficients and (X^T X)^-1 (when asked for).
+struct least_squares_fit {
+  Eigen::VectorXd coefficients;
+  Eigen::MatrixXd xtx_inverse;
+};
+
+/// Fits y ~ x through the normal equations of x with unit-norm columns (which keeps their
+/// condition number that of x's correlation structure, not of the columns' scales). Throws
+/// naming the rank when a column is a combination of the others within 1e-10 of the largest
+/// pivot (a condition number of x's scaled columns above about 1e5).
+inline least_squares_fit fit_least_squares(const Eigen::MatrixXd& x, const Eigen::VectorXd& y, bool with_inverse) {
+  const Eigen::Index p = x.cols();
+  Eigen::VectorXd scale(p);
+  for (Eigen::Index c = 0; c < p; ++c) {
+    const double norm = x.col(c).norm();
+    scale[c] = norm > 0.0 ? 1.0 / norm : 0.0;
+  }
+  const Eigen::MatrixXd scaled = x * scale.asDiagonal();
+  const Eigen::LDLT<Eigen::MatrixXd> ldlt(scaled.transpose() * scaled);
+  const Eigen::VectorXd pivots = ldlt.vectorD().cwiseAbs();
+  const double largest = pivots.size() > 0 ? pivots.maxCoeff() : 0.0;
+  const auto rank = static_cast<Eigen::Index>((pivots.array() > 1e-10 * largest).count());
+  if (rank < p || ldlt.info() != Eigen::Success)
+    throw parameter_error("model", "rank " + std::to_string(rank) + " of " + std::to_string(p) + " terms",
                           "a full-rank model (some terms are aliased in this design)");
-  return (y - x * qr.solve(y)).squaredNorm();
+  least_squares_fit out;
+  out.coefficients = scale.cwiseProduct(ldlt.solve(scaled.transpose() * y));
+  if (with_inverse)
+    out.xtx_inverse = scale.asDiagonal() * ldlt.solve(Eigen::MatrixXd::Identity(p, p)) * scale.asDiagonal();
+  return out;
+}
+
+inline double residual_sum_of_squares(const Eigen::MatrixXd& x, const Eigen::VectorXd& y) {
+  return (y - x * fit_least_squares(x, y, false).coefficients).squaredNorm();
 }
 
 /// Sums of squares found as differences can come out a rounding error below zero.
@@ -89,12 +122,9 @@ inline anova_table analyze(const Eigen::MatrixXd& design, const Eigen::VectorXd&
   if (!response.allFinite()) throw parameter_error("response", "a non-finite value", "finite numbers");
 
   const Eigen::MatrixXd x = model_matrix(design, terms);
-  const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(x);
-  if (qr.rank() < p)
-    throw parameter_error("model", "rank " + std::to_string(qr.rank()) + " of " + std::to_string(p) + " terms",
-                          "a full-rank model (some terms are aliased in this design)");
+  detail::least_squares_fit fit = detail::fit_least_squares(x, response, true);
   anova_table out;
-  out.coefficients = qr.solve(response);
+  out.coefficients = std::move(fit.coefficients);
   out.intercept = out.coefficients[0];
   const Eigen::VectorXd fitted = x * out.coefficients;
   const Eigen::VectorXd residuals = response - fitted;
@@ -112,7 +142,7 @@ inline anova_table analyze(const Eigen::MatrixXd& design, const Eigen::VectorXd&
   detail::set_f(out.model, ms_residual, df_residual);
 
   // (X^T X)^{-1} for standard errors and leverages.
-  const Eigen::MatrixXd xtx_inverse = (x.transpose() * x).inverse();
+  const Eigen::MatrixXd& xtx_inverse = fit.xtx_inverse;
   if (df_residual > 0) {
     out.covariance = ms_residual * xtx_inverse;
     const boost::math::students_t t_distribution(df_residual);
