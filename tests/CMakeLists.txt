@@ -1,8 +1,7 @@
 find_package(doctest REQUIRED)
 include(doctest)
 
-add_executable(tilth-tests
-  test_main.cpp
+set(tilth_test_files_a
   unit/material_table_test.cpp
   unit/contact_model_test.cpp
   unit/neighbour_search_test.cpp
@@ -20,6 +19,9 @@ add_executable(tilth-tests
   unit/sweep_crossing_test.cpp
   validation/hertz_impact_test.cpp
   validation/rolling_friction_test.cpp
+  validation/geometry_test.cpp
+  validation/clump_test.cpp)
+set(tilth_test_files_b
   validation/statics_test.cpp
   validation/energy_test.cpp
   validation/stability_test.cpp
@@ -27,24 +29,25 @@ add_executable(tilth-tests
   validation/jkr_test.cpp
   validation/epsd_test.cpp
   validation/bond_test.cpp
-  validation/clump_test.cpp
   validation/clump_laws_test.cpp
-  validation/geometry_test.cpp
   validation/straw_test.cpp
   validation/straw_convergence_test.cpp
   validation/law_sweep_test.cpp
   validation/linear_law_test.cpp
   validation/surface_sort_test.cpp
   validation/contact_calibration_test.cpp)
+add_executable(tilth-tests test_main.cpp ${tilth_test_files_a} ${tilth_test_files_b})
 target_link_libraries(tilth-tests PRIVATE tilth::study tilth_project_flags doctest::doctest)
-# Unity build in two batches (one per core of the CI machine): the test files share most of
-# their template instances (the engine, the laws, Eigen), which one translation unit compiles
-# once. Measured: four test files at -O3 took 119 s of CPU apart and 39 s as one unit.
-# -DTILTH_TEST_UNITY_BUILD=OFF compiles them one by one (to find a file's own errors).
+# Unity build in two groups (one per core of the CI machine), balanced by their compile time:
+# the test files share most of their template instances (the engine, the laws, Eigen), which
+# one translation unit compiles once. Measured: four test files at -O3 took 119 s of CPU apart
+# and 39 s as one unit. -DTILTH_TEST_UNITY_BUILD=OFF compiles them one by one (to find a
+# file's own errors).
 option(TILTH_TEST_UNITY_BUILD "Compile the test files as two unity translation units" ON)
 if(TILTH_TEST_UNITY_BUILD)
-  set_target_properties(tilth-tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 17)
-  set_source_files_properties(test_main.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+  set_target_properties(tilth-tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
+  set_source_files_properties(${tilth_test_files_a} PROPERTIES UNITY_GROUP a)
+  set_source_files_properties(${tilth_test_files_b} PROPERTIES UNITY_GROUP b)
 endif()
 target_include_directories(tilth-tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(tilth-tests PRIVATE TILTH_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
