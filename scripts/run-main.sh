@@ -5,5 +5,5 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./scripts/setup-debian.sh
-./scripts/build.sh release
+./scripts/build.sh release tilth-calibrate-straw  # the main job only: the tests and other programs are run-tests.sh's
 exec ./build/release/examples/tilth-calibrate-straw "$@"

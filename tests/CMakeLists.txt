@@ -202,8 +202,7 @@ set_tests_properties(compile_fail.bond_strength_as_stiffness PROPERTIES LABELS u
                      PASS_REGULAR_EXPRESSION "bond_strength_as_stiffness\\.cpp:8:[0-9]+: error: (could not convert|no matching function|cannot convert|conversion from)")
 
 # Every installed header compiles on its own, and included twice (its guard), so that a host
-# may include any of them first. Built by its test (not by "all"), at -O0: syntax and templates
-# (about 80 files).
+# may include any of them first. At -O0: syntax and templates (about 110 files).
 file(GLOB_RECURSE tilth_public_headers RELATIVE ${PROJECT_SOURCE_DIR}/include CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/include/tilth/*.hpp)
 file(GLOB_RECURSE tilth_study_headers RELATIVE ${PROJECT_SOURCE_DIR}/study/include CONFIGURE_DEPENDS
@@ -216,7 +215,15 @@ foreach(header IN LISTS tilth_public_headers)
   file(CONFIGURE OUTPUT ${check_source} CONTENT "#include <${header}>\n#include <${header}>\n")
   list(APPEND tilth_header_checks ${check_source})
 endforeach()
-add_library(tilth-header-check OBJECT EXCLUDE_FROM_ALL ${tilth_header_checks})
+# With TILTH_CHECK_HEADERS_IN_BUILD (the release preset) the check compiles with the rest of the
+# build, whose small units fill the cores that the large ones leave idle; its test then finds it
+# built. Otherwise only the test builds it.
+option(TILTH_CHECK_HEADERS_IN_BUILD "Compile the header self-containment check as part of the build" OFF)
+if(TILTH_CHECK_HEADERS_IN_BUILD)
+  add_library(tilth-header-check OBJECT ${tilth_header_checks})
+else()
+  add_library(tilth-header-check OBJECT EXCLUDE_FROM_ALL ${tilth_header_checks})
+endif()
 target_link_libraries(tilth-header-check PRIVATE tilth::study tilth_project_flags)
 target_compile_options(tilth-header-check PRIVATE -O0)
 # The third-party headers precompiled (Eigen, Boost.Units, Boost.Math's distributions): the
@@ -244,7 +251,8 @@ add_test(NAME consumer.find_package
     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer-work
     -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
-set_tests_properties(consumer.find_package PROPERTIES LABELS consumer TIMEOUT 600)
+# (COST: started first under ctest -j, being the longest of the default suite.)
+set_tests_properties(consumer.find_package PROPERTIES LABELS consumer TIMEOUT 600 COST 1000)
 
 # The tree follows .clang-format (registered where clang-format 16 or later is installed).
 find_program(TILTH_CLANG_FORMAT NAMES clang-format-19 clang-format-18 clang-format-17 clang-format-16)

@@ -400,6 +400,9 @@ int run(int argc, char** argv) {
                  "experimental critical load to calibrate to (N; default 115.6, the study)");
   app.add_option("--significance", settings.significance,
                  "p below which a screened factor is significant (default 0.05)");
+  app.add_option("--surface-factors", settings.surface_factors,
+                 "path factors (largest |t| first) in the Box-Behnken design: 3 (default, the study's 17 runs) to 7, "
+                 "or 0 for every significant factor");
   app.add_option("--path-step", settings.path_step,
                  "steepest-ascent step of the leading factor in coded screening units (default 0.5, the study's)");
   app.add_flag("--reproduce-screening", reproduce_screening,
@@ -469,7 +472,11 @@ int run(int argc, char** argv) {
     run.stage("steepest path");
     r.path = tilth::study::run_path(settings, r.screening, evaluate);
     const int surface_runs = static_cast<int>(
-        tilth::doe::box_behnken(std::max<int>(3, static_cast<int>(r.path.factors.size())), settings.centre_points)
+        tilth::doe::box_behnken(
+            std::max<int>(3, settings.surface_factors == 0
+                                 ? static_cast<int>(r.path.factors.size())
+                                 : std::min(settings.surface_factors, static_cast<int>(r.path.factors.size()))),
+            settings.centre_points)
             .rows());
     run.plan(20 + static_cast<int>(r.path.points.size()) + surface_runs + 1);
     run.stage("Box-Behnken");
@@ -590,6 +597,16 @@ int run(int argc, char** argv) {
                           sci(r.surface.levels[j].to_actual(0.0)), sci(r.surface.levels[j].high),
                           r.surface.padded[j] ? "padding: centre ± path step" : "path steps best − 1, best, best + 1"});
       rep.table({"factor", "low (−1)", "centre (0)", "high (+1)", "from"}, levels, "Box-Behnken levels");
+      std::string held;  // path factors left out of the design (--surface-factors)
+      for (int f : r.path.factors)
+        if (std::find(r.surface.factors.begin(), r.surface.factors.end(), f) == r.surface.factors.end())
+          held += (held.empty() ? "" : ", ") + name_of(f) + " " +
+                  sci(r.surface.runs.front().bonds.*factors[static_cast<std::size_t>(f)].member, 4);
+      if (!held.empty())
+        rep.paragraph("The design takes the " + std::to_string(r.surface.factors.size()) +
+                      " path factors of largest |t| (--surface-factors); the other path factors stay at the best "
+                      "path step: " +
+                      held + ".");
       rep.table(header, rows, "Box-Behnken design and results");
       write_csv(out / "surface_anova.csv", anova_header(), anova_rows(r.surface.anova));
       rep.table(anova_header(), anova_rows(r.surface.anova),

@@ -132,6 +132,76 @@ TEST_SUITE("unit") {
     CHECK(std::abs(r.optimum.relative_error) < 0.01);
   }
 
+  TEST_CASE("straw calibration: five active factors, a Box-Behnken design on the three of largest |t|") {
+    // Load = 100 + 12 A1 + 9 A3 + 7 B3 + 5 A2 + 4 B2 (screening-coded), a small seed scatter.
+    const tilth::study::calibration_evaluator evaluate = [](const std::vector<tilth::study::calibration_run>& batch) {
+      std::vector<double> y;
+      for (const auto& r : batch)
+        y.push_back(100.0 + 12.0 * coded(r.bonds, 0) + 9.0 * coded(r.bonds, 8) + 7.0 * coded(r.bonds, 9) +
+                    5.0 * coded(r.bonds, 4) + 4.0 * coded(r.bonds, 5) +
+                    0.2 * (static_cast<double>(r.seed % 11) / 10.0 - 0.5));
+      return y;
+    };
+    tilth::study::straw_calibration_settings s;
+    s.significance = 1e-4;
+    const auto r = tilth::study::calibrate_straw(s, evaluate);
+    REQUIRE(r.path.factors == std::vector<int>{0, 8, 9, 4, 5});
+    CHECK(r.surface.factors == std::vector<int>{0, 8, 9});  // the study's three-factor design, 17 runs
+    CHECK(r.surface.runs.size() == 17);
+    // A2 and B2 stay where the best path step put them, in every surface run and the optimum.
+    const auto& best = r.path.points[static_cast<std::size_t>(r.path.best)].run.bonds;
+    CHECK(best.A2 != tilth::study::screening_centre().A2);
+    for (const auto& run : r.surface.runs) {
+      CHECK(run.bonds.A2 == best.A2);
+      CHECK(run.bonds.B2 == best.B2);
+    }
+    CHECK(r.optimum.bonds.A2 == best.A2);
+    CHECK(std::abs(r.optimum.relative_error) < 0.01);
+    s.surface_factors = 0;  // every path factor
+    const auto all = tilth::study::calibrate_straw(s, evaluate);
+    CHECK(all.surface.factors == r.path.factors);
+    CHECK(all.surface.runs.size() == 45);  // Box-Behnken k = 5: 40 edge runs + 5 centre runs
+    s.surface_factors = 2;
+    CHECK_THROWS_WITH_AS(tilth::study::calibrate_straw(s, evaluate), doctest::Contains("surface factors"),
+                         tilth::parameter_error);
+  }
+
+  TEST_CASE("straw calibration: the path's centre runs beside its first step, which a contrary centre drops") {
+    // The batches the path asks for: the centre never alone.
+    std::vector<std::size_t> path_batches;
+    auto recorder = [&](double curvature) {
+      return tilth::study::calibration_evaluator([&, curvature](const std::vector<tilth::study::calibration_run>& b) {
+        if (!b.empty() && b.front().stage == "path") path_batches.push_back(b.size());
+        std::vector<double> y;
+        for (const auto& r : b) {
+          const double a1 = coded(r.bonds, 0);
+          y.push_back(100.0 + 12.0 * a1 + curvature * a1 * a1 + 0.1 * static_cast<double>(r.seed % 3));
+        }
+        return y;
+      });
+    };
+    tilth::study::straw_calibration_settings s;
+    s.significance = 1e-4;
+    s.target = 125.0;
+    auto r = tilth::study::calibrate_straw(s, recorder(0.0));
+    CHECK_FALSE(r.path.descent);
+    CHECK(path_batches.front() == 2);
+    CHECK(r.path.points.at(1).step == 1);
+    CHECK(r.path.points.at(1).coded[0] > 0.0);
+    // A1^2 = 1 at every screening run lifts the screening's mean to ~130 N (predicting descent)
+    // while the centre reads 100 N: the speculative descent step is dropped and the path ascends.
+    path_batches.clear();
+    s.target = 115.0;
+    r = tilth::study::calibrate_straw(s, recorder(30.0));
+    CHECK(r.screening.anova.intercept > s.target);
+    CHECK(path_batches.front() == 2);
+    CHECK_FALSE(r.path.descent);
+    REQUIRE(r.path.points.size() >= 2);
+    CHECK(r.path.points.at(1).step == 1);
+    CHECK(r.path.points.at(1).coded[0] > 0.0);
+    CHECK(r.path.crossed);
+  }
+
   TEST_CASE("straw calibration: bad settings and an unphysical path are errors naming the parameter") {
     tilth::study::straw_calibration_settings s;
     s.centre_points = 1;

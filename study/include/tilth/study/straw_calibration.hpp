@@ -11,8 +11,10 @@
 //     §11.2); the path runs past the screened range when the target lies beyond it, until the
 //     simulated load crosses the target.
 //  3. Box-Behnken around the path step nearest the target, its neighbours on the path as low and
-//     high levels, `centre_points` centre runs; full quadratic fit and ANOVA with lack of fit.
-//     Fewer than 3 significant factors are padded with the next largest |t| (levels: centre +-
+//     high levels, `centre_points` centre runs; full quadratic fit and ANOVA with lack of fit. The
+//     design takes the `surface_factors` path factors of largest |t| (default 3, as the study's
+//     17 runs; 0 = every path factor: 46 runs for five); the other path factors stay at the best
+//     path point. Fewer than 3 are padded with the next largest |t| (levels: centre +-
 //     path_step of their screening half range), since the design needs three.
 //  4. The surface's point nearest the design centre that predicts the target (Derringer-Suich
 //     target goal), simulated once more for the relative error.
@@ -97,6 +99,7 @@ struct straw_calibration_settings {
   int max_path_steps = 12;
   int path_batch = 2;  ///< path steps evaluated at once (fixed, so the runs do not depend on the caller's parallelism)
   int centre_points = 5;
+  int surface_factors = 3;  ///< path factors in the Box-Behnken design, by |t|; 0 = all (at most 7)
   std::uint64_t seed = 1;
 
   void validate() const {
@@ -107,6 +110,8 @@ struct straw_calibration_settings {
     if (path_batch < 1) throw parameter_error("path batch", path_batch, "[1, inf)");
     if (centre_points < 2)
       throw parameter_error("centre points", centre_points, "[2, inf) (pure error needs replicates)");
+    if (surface_factors != 0 && (surface_factors < 3 || surface_factors > 7))
+      throw parameter_error("surface factors", surface_factors, "0 (every path factor) or [3, 7]");
   }
 };
 
@@ -256,11 +261,26 @@ inline path_result run_path(const straw_calibration_settings& s, const screening
     for (std::size_t k = 0; k < batch.size(); ++k) batch[k].response = y[k];
     return batch;
   };
-  // The centre first: it decides the direction.
-  out.points = evaluate_points({point_at(0)});
-  out.descent = out.points[0].response > s.target;
+  // The centre decides the direction. It runs beside the first step in the direction the
+  // screening's mean predicts (the centre's load in a linear model), so that no core waits for
+  // it alone; the step is dropped (one wasted run) when the centre says otherwise.
+  out.descent = screening.anova.intercept > s.target;
+  std::vector<path_point> first{point_at(0)};
+  try {
+    first.push_back(point_at(1));
+  } catch (const parameter_error&) {
+  }
+  first = evaluate_points(std::move(first));
+  const bool predicted_descent = out.descent;
+  out.descent = first[0].response > s.target;
   auto beyond = [&](double y) { return out.descent ? y <= s.target : y >= s.target; };
+  out.points.push_back(first[0]);
   int step = 1;
+  if (first.size() == 2 && out.descent == predicted_descent) {
+    out.crossed = beyond(first[1].response);
+    out.points.push_back(std::move(first[1]));
+    step = 2;
+  }
   bool unphysical = false;  // the next step would make a factor non-positive
   while (!out.crossed && !unphysical && step <= s.max_path_steps) {
     std::vector<path_point> batch;
@@ -303,7 +323,10 @@ inline surface_result run_surface(const straw_calibration_settings& s, const scr
   const std::vector<double> below = coded_at(best_step - 1), above = coded_at(best_step + 1),
                             centre = coded_at(best_step);
   const straw_bond_parameters centre_bonds = detail::at_coded(path.factors, centre, screening_coding);
-  for (std::size_t j = 0; j < path.factors.size(); ++j) {
+  const std::size_t in_surface = s.surface_factors == 0
+                                     ? path.factors.size()
+                                     : std::min(path.factors.size(), static_cast<std::size_t>(s.surface_factors));
+  for (std::size_t j = 0; j < in_surface; ++j) {  // path factors come by |t|, largest first
     double lo = screening_coding[j].to_actual(below[j]), hi = screening_coding[j].to_actual(above[j]);
     if (lo > hi) std::swap(lo, hi);
     if (!(lo > 0.0))
