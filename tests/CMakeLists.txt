@@ -202,7 +202,9 @@ set_tests_properties(compile_fail.bond_strength_as_stiffness PROPERTIES LABELS u
                      PASS_REGULAR_EXPRESSION "bond_strength_as_stiffness\\.cpp:8:[0-9]+: error: (could not convert|no matching function|cannot convert|conversion from)")
 
 # Every installed header compiles on its own, and included twice (its guard), so that a host
-# may include any of them first. At -O0: syntax and templates (about 110 files).
+# may include any of them first. Built by its test (not by "all"), at -O0: syntax and templates
+# (about 110 files). (Built with "all" instead, its small units filling the cores that the large
+# ones leave idle, run-tests.sh took as long: 409.9 s against 399.4 s, within this VM's drift.)
 file(GLOB_RECURSE tilth_public_headers RELATIVE ${PROJECT_SOURCE_DIR}/include CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/include/tilth/*.hpp)
 file(GLOB_RECURSE tilth_study_headers RELATIVE ${PROJECT_SOURCE_DIR}/study/include CONFIGURE_DEPENDS
@@ -215,15 +217,7 @@ foreach(header IN LISTS tilth_public_headers)
   file(CONFIGURE OUTPUT ${check_source} CONTENT "#include <${header}>\n#include <${header}>\n")
   list(APPEND tilth_header_checks ${check_source})
 endforeach()
-# With TILTH_CHECK_HEADERS_IN_BUILD (the release preset) the check compiles with the rest of the
-# build, whose small units fill the cores that the large ones leave idle; its test then finds it
-# built. Otherwise only the test builds it.
-option(TILTH_CHECK_HEADERS_IN_BUILD "Compile the header self-containment check as part of the build" OFF)
-if(TILTH_CHECK_HEADERS_IN_BUILD)
-  add_library(tilth-header-check OBJECT ${tilth_header_checks})
-else()
-  add_library(tilth-header-check OBJECT EXCLUDE_FROM_ALL ${tilth_header_checks})
-endif()
+add_library(tilth-header-check OBJECT EXCLUDE_FROM_ALL ${tilth_header_checks})
 target_link_libraries(tilth-header-check PRIVATE tilth::study tilth_project_flags)
 target_compile_options(tilth-header-check PRIVATE -O0)
 # The third-party headers precompiled (Eigen, Boost.Units, Boost.Math's distributions): the
