@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Quick start, command 2: set up, build and run all tests in the optimised build (10-12 min
+# Quick start, command 2: set up, build and run all tests in the optimised build (about 7 min
 # on 2 cores). Long scenario runs (label "long") are left out; run them with:
 #   ctest --test-dir build/release -L long
 # With --sanitize (or TILTH_SANITIZE=1) the library tests run again under AddressSanitizer +
