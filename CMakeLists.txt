@@ -41,6 +41,12 @@ endif()
 # target of 0.1, adds the same flags unconditionally.
 set(tilth_lane_flags $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno$<SEMICOLON>-fno-trapping-math>)
 target_compile_options(tilth INTERFACE $<$<NOT:$<BOOL:$<TARGET_PROPERTY:TILTH_STRICT_MATH>>>:${tilth_lane_flags}>)
+# GCC's -O2 vectorises only loops that need no runtime checks or epilogues (its "very cheap"
+# cost model), which leaves the bond and pair lanes scalar: a host built at -O2 (CMake's
+# RelWithDebInfo) ran the bonded benchmark at 0.39 and dense at 0.60 of -O3's speed, and at
+# 0.86 and 0.82 with -O3's cost model (docs/performance.md). It changes which loops vectorise,
+# not what they compute, and is -O3's default, so it is carried always (not a math flag).
+target_compile_options(tilth INTERFACE $<$<CXX_COMPILER_ID:GNU>:-fvect-cost-model=dynamic>)
 add_library(tilth_vector_flags INTERFACE)
 add_library(tilth::vector_flags ALIAS tilth_vector_flags)
 set_target_properties(tilth_vector_flags PROPERTIES EXPORT_NAME vector_flags)

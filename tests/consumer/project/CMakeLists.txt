@@ -6,6 +6,11 @@ foreach(target tilth::tilth tilth::vector_flags tilth::study)
     message(FATAL_ERROR "find_package(tilth) gave no ${target}")
   endif()
 endforeach()
+# tilth::tilth carries -O3's vectoriser cost model to GCC hosts at -O2 (no macro shows it).
+get_target_property(tilth_options tilth::tilth INTERFACE_COMPILE_OPTIONS)
+if(NOT "${tilth_options}" MATCHES "fvect-cost-model=dynamic")
+  message(FATAL_ERROR "tilth::tilth does not carry -fvect-cost-model=dynamic: ${tilth_options}")
+endif()
 add_executable(consumer main.cpp)
 # The physics library (with the lane loops' flags); not the study component.
 target_link_libraries(consumer PRIVATE tilth::tilth)
