@@ -13,7 +13,7 @@
 //  3. Box-Behnken around the path step nearest the target, its neighbours on the path as low and
 //     high levels, `centre_points` centre runs; full quadratic fit and ANOVA with lack of fit. The
 //     design takes the `surface_factors` path factors of largest |t| (default 3, as the study's
-//     17 runs; 0 = every path factor: 46 runs for five); the other path factors stay at the best
+//     17 runs; 0 = every path factor: 45 runs for five); the other path factors stay at the best
 //     path point. Fewer than 3 are padded with the next largest |t| (levels: centre +-
 //     path_step of their screening half range), since the design needs three.
 //  4. The surface's point nearest the design centre that predicts the target (Derringer-Suich
