@@ -7,6 +7,7 @@
 #include <exception>
 
 #include "tilth/core/errors.hpp"
+#include "tilth/io/checkpoint.hpp"
 #include "tilth/io/csv_table.hpp"
 
 namespace tilth_fuzz {
@@ -17,6 +18,8 @@ void expect_documented_errors(Parse&& parse) {
     parse();
   } catch (const tilth::parameter_error&) {
   } catch (const tilth::io::csv_error&) {
+  } catch (const tilth::io::checkpoint_error&) {
+  } catch (const tilth::stability_error&) {  // a loaded state that blows up stops with its diagnosis
   } catch (const std::exception& e) {
     std::fprintf(stderr, "undocumented exception: %s\n", e.what());
     std::abort();

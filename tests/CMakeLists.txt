@@ -35,7 +35,8 @@ set(tilth_test_files_b
   validation/law_sweep_test.cpp
   validation/linear_law_test.cpp
   validation/surface_sort_test.cpp
-  validation/contact_calibration_test.cpp)
+  validation/contact_calibration_test.cpp
+  validation/checkpoint_test.cpp)
 add_executable(tilth-tests test_main.cpp ${tilth_test_files_a} ${tilth_test_files_b})
 target_link_libraries(tilth-tests PRIVATE tilth::study tilth_project_flags doctest::doctest)
 # Unity build in two groups (one per core of the CI machine), balanced by their compile time:
@@ -185,12 +186,19 @@ if(TILTH_BUILD_EXAMPLES)
                    "-DFIELDS=calibrated;predicted_N;verification_N;relative_error" -DEARLIEST=1 -DLATEST=5
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/programs/kill_and_resume.cmake)
   add_test(NAME program.kill-and-resume.soil-shear
-           COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:tilth-soil-shear>;--ring-diameter;0.03;--ring-height;0.014;--normal-stress;50,150;--shear-displacement;0.003;--strength-displacement;0.002;--jobs;2;--no-vtk;--quiet;--out;@OUT@"
+           COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:tilth-soil-shear>;--ring-diameter;0.03;--ring-height;0.014;--normal-stress;50,150;--shear-displacement;0.003;--strength-displacement;0.002;--jobs;2;--checkpoint-every;1;--no-vtk;--quiet;--out;@OUT@"
                    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/kill-soil-shear -DRESULT=summary.json
-                   "-DFIELDS=mohr_coulomb/cohesion_Pa;mohr_coulomb/friction_angle_deg;loads/0/shear_strength_Pa;loads/1/shear_strength_Pa"
+                   "-DFIELDS=mohr_coulomb/cohesion_Pa;mohr_coulomb/friction_angle_deg;loads/0/shear_strength_Pa;loads/1/shear_strength_Pa;loads/0/steps;loads/1/steps"
+                   "-DRESUMED=loads/0/resumed_from/step;loads/1/resumed_from/step"
                    -DEARLIEST=2 -DLATEST=12 -P ${CMAKE_CURRENT_SOURCE_DIR}/programs/kill_and_resume.cmake)
+  # A checkpointed run (docs/checkpoints.md): killed mid-run, it goes on from its last checkpoint.
+  add_test(NAME program.kill-and-resume.straw-compression
+           COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:tilth-straw-compression>;--plate-speed;0.025;--checkpoint-every;1;--quiet;--out;@OUT@"
+                   -DWORK=${CMAKE_CURRENT_BINARY_DIR}/kill-straw-compression -DRESULT=summary.json
+                   "-DFIELDS=critical_load_N;critical_displacement_m;steps;bonds_after/pulp_pulp" -DRESUMED=resumed_from_step
+                   -DEARLIEST=2 -DLATEST=5 -P ${CMAKE_CURRENT_SOURCE_DIR}/programs/kill_and_resume.cmake)
   set_tests_properties(program.kill-and-resume.calibrate-straw program.kill-and-resume.soil-shear
-                       PROPERTIES LABELS long TIMEOUT 1800 RUN_SERIAL TRUE)
+                       program.kill-and-resume.straw-compression PROPERTIES LABELS long TIMEOUT 1800 RUN_SERIAL TRUE)
 endif()
 
 # The bench programs answer --help and run a few steps, ending with the line compare_liggghts.sh reads.

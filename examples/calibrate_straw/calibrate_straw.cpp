@@ -27,6 +27,7 @@
 #include "tilth/study/gnuplot.hpp"
 #include "tilth/study/progress_meter.hpp"
 #include "tilth/study/report.hpp"
+#include "tilth/study/stored_result.hpp"
 #include "tilth/study/straw_calibration.hpp"
 
 namespace tilth_examples::calibrate_straw {
@@ -173,20 +174,16 @@ class runner {
   double one(const calibration_run& r, int slot) {
     const fs::path json_path = out_ / "runs" / (stem(r) + ".json");
     const auto wanted = key(r);
-    if (fs::exists(json_path) && fs::exists(curve_path(r))) {
-      try {
-        std::ifstream in(json_path);
-        const auto saved = nlohmann::json::parse(in);
-        if (saved.at("key") == nlohmann::json(wanted)) {
-          std::lock_guard lock(mutex_);
-          ++reused_;
-          ++done_;
-          show_locked();
-          return saved.at("critical_load_N").get<double>();
-        }
-      } catch (const std::exception&) {  // unreadable or different: simulate again
+    using member = tilth::study::stored_member;
+    if (fs::exists(curve_path(r)))  // unreadable, damaged or different: simulated again
+      if (const auto saved =
+              tilth::study::read_stored_result(json_path, "key", wanted, {{"critical_load_N", member::kind::number}})) {
+        std::lock_guard lock(mutex_);
+        ++reused_;
+        ++done_;
+        show_locked();
+        return saved->at("critical_load_N").get<double>();
       }
-    }
     auto setup = fidelity_.setup;
     setup.bonds = r.bonds;
     setup.geometry.seed = r.seed;

@@ -27,6 +27,7 @@
 #include "tilth/scenario/tilt_test.hpp"
 #include "tilth/study/contact_calibration.hpp"
 #include "tilth/study/progress_meter.hpp"
+#include "tilth/study/stored_result.hpp"
 
 namespace tilth::study {
 
@@ -200,22 +201,22 @@ inline contact_run stored_or_run(contact_test t, double value, std::uint64_t see
                                  const std::filesystem::path& dir, const std::function<void(double)>& progress = {}) {
   const std::string key = run_key(t, value, seed, o);
   const auto file = dir / "result.json";
-  if (std::filesystem::exists(file)) {
-    try {
-      std::ifstream in(file);
-      const auto j = nlohmann::ordered_json::parse(in);
-      if (j.value("settings_key", std::string()) == key) {
-        contact_run r;
-        r.parameter = j.at("parameter").get<double>();
-        r.seed = j.at("seed").get<std::uint64_t>();
-        if (!j.at("response").is_null()) r.response = j.at("response").get<double>();
-        r.reason = j.value("reason", std::string());
-        r.details = j.at("details");
-        if (progress) progress(1.0);
-        return r;
-      }
-    } catch (const std::exception&) {  // damaged: run again
-    }
+  using member = study::stored_member;
+  if (const auto j = study::read_stored_result(
+          file, "settings_key", key,
+          {{"parameter", member::kind::number},
+           {"seed", member::kind::count},
+           {"response", member::kind::number_or_null},
+           {"reason", member::kind::string_if_present},
+           {"details", member::kind::object_or_array}})) {  // else damaged or different: run again
+    contact_run r;
+    r.parameter = j->at("parameter").get<double>();
+    r.seed = j->at("seed").get<std::uint64_t>();
+    if (!j->at("response").is_null()) r.response = j->at("response").get<double>();
+    r.reason = j->value("reason", std::string());
+    r.details = j->at("details");
+    if (progress) progress(1.0);
+    return r;
   }
   contact_run r = run_contact_test(t, value, seed, o, progress);
   std::filesystem::create_directories(dir);

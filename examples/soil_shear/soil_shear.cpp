@@ -16,9 +16,11 @@
 #include <iostream>
 #include <limits>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -29,6 +31,7 @@
 #include "tilth/study/command_line.hpp"
 #include "tilth/study/gnuplot.hpp"
 #include "tilth/study/progress_meter.hpp"
+#include "tilth/study/stored_result.hpp"
 
 namespace tilth_examples::soil_shear {
 
@@ -109,44 +112,88 @@ shear_profile profile_of(const std::vector<tilth::vec3>& before, const std::vect
   return p;
 }
 
-/// One load: runs it (or reads its stored result) and returns its result.
-json run_load(const tilth::soil_shear_setup& s, const fs::path& dir, bool vtk, std::atomic<double>& progress) {
+/// One load: runs it (or reads its stored result) and returns its result. With checkpoint_every
+/// > 0 the load saves its whole state to <dir>/checkpoint.ckp at the end of the settling and of
+/// the consolidation, and every checkpoint_every seconds of wall time during the shear; started
+/// again it goes on from there (docs/checkpoints.md).
+json run_load(const tilth::soil_shear_setup& s, const fs::path& dir, bool vtk, double checkpoint_every,
+              std::atomic<double>& progress) {
   const std::string key = settings_key(s);
-  if (fs::exists(dir / "result.json")) {
-    std::ifstream in(dir / "result.json");
-    try {
-      const json stored = json::parse(in);
-      if (stored.value("settings_key", std::string()) == key) {
-        progress = 1.0;
-        return stored;
-      }
-    } catch (const std::exception&) {  // a damaged file: run again
-    }
+  using member = tilth::study::stored_member;
+  // A damaged or different file: run again. The members the summary reads must be there.
+  if (auto stored = tilth::study::read_stored_result(dir / "result.json", "settings_key", key,
+                                                     {{"normal_stress_Pa", member::kind::number},
+                                                      {"shear_strength_Pa", member::kind::number},
+                                                      {"mean_lid_stress_during_shear_Pa", member::kind::number}})) {
+    progress = 1.0;
+    return std::move(*stored);
   }
   fs::create_directories(dir);
   const auto start = std::chrono::steady_clock::now();
-  tilth::soil_shear_rig rig(s);
+  auto made = std::make_unique<tilth::soil_shear_rig>(s);
+  // What the load keeps between its stages, besides the rig: saved with it.
+  std::size_t bonds_before = 0;
+  std::uint64_t steps_before = 0;
+  double solid = 0.0, bulk = 0.0, earlier_wall = 0.0;  // earlier_wall: the runs before a resume (s)
+  std::vector<tilth::vec3> positions_before, positions_after;
+  const auto fields = [&](auto& a) { a(bonds_before, steps_before, solid, bulk, earlier_wall, positions_before); };
+  const fs::path checkpoint = dir / "checkpoint.ckp";
+  const std::string checkpoint_key = key + " | threads " + std::to_string(s.threads);
+  std::string resume_note;
+  if (checkpoint_every > 0.0 && fs::exists(checkpoint)) {
+    try {
+      made->load_checkpoint(checkpoint, checkpoint_key, fields);
+    } catch (const tilth::io::checkpoint_error& e) {  // another set-up's or damaged: start afresh
+      resume_note = std::string("checkpoint not used: ") + e.what();
+      made = std::make_unique<tilth::soil_shear_rig>(s);
+      bonds_before = steps_before = 0;
+      solid = bulk = earlier_wall = 0.0;
+      positions_before.clear();
+    }
+  }
+  tilth::soil_shear_rig& rig = *made;
   auto& sim = rig.sim();
+  using stage = tilth::soil_shear_rig::stage;
+  const stage resumed_at = rig.current_stage();
+  const std::uint64_t resumed_step = sim.step_count();
+  auto last_save = std::chrono::steady_clock::now();
+  const auto save = [&](bool now) {
+    if (!(checkpoint_every > 0.0)) return;
+    const auto clock = std::chrono::steady_clock::now();
+    if (!now && std::chrono::duration<double>(clock - last_save).count() < checkpoint_every) return;
+    const double wall_so_far = earlier_wall;
+    earlier_wall += std::chrono::duration<double>(clock - start).count();  // saved as the total so far
+    rig.save_checkpoint(checkpoint, checkpoint_key, fields);
+    earlier_wall = wall_so_far;
+    last_save = clock;
+  };
   // Progress weights: rain in 0.2, consolidate 0.2, shear 0.6 (rough shares of the steps).
-  rig.settle();
+  if (rig.current_stage() == stage::placed) {
+    rig.settle();
+    save(true);
+  }
   progress = 0.2;
   const double settled_height = rig.settled_height();
-  const double consolidation_start = sim.time();
-  rig.consolidate([&](double t, double, double) {
-    progress = 0.2 + 0.2 * std::min(1.0, (t - consolidation_start) / s.max_consolidation_time);
-  });
-  progress = 0.4;
-  const auto shapes = sphere_shapes(rig);
-  if (vtk) {
-    tilth::io::write_vtk_particles(dir / "particles_before.vtp", sim.particles(), {{"shape", shapes}});
-    tilth::io::write_vtk_bonds(dir / "bonds_before.vtp", sim.particles(), sim.bonds().bonds());
+  if (rig.current_stage() == stage::settled) {
+    const double consolidation_start = sim.time();
+    rig.consolidate([&](double t, double, double) {
+      progress = 0.2 + 0.2 * std::min(1.0, (t - consolidation_start) / s.max_consolidation_time);
+    });
+    if (vtk) {
+      tilth::io::write_vtk_particles(dir / "particles_before.vtp", sim.particles(), {{"shape", sphere_shapes(rig)}});
+      tilth::io::write_vtk_bonds(dir / "bonds_before.vtp", sim.particles(), sim.bonds().bonds());
+    }
+    bonds_before = sim.bonds().intact_count();
+    steps_before = sim.step_count();
+    solid = rig.solid_fraction();
+    bulk = rig.bulk_density();
+    for (const auto& b : sim.bodies()) positions_before.push_back(b.position);
+    save(true);
   }
-  const std::size_t bonds_before = sim.bonds().intact_count();
-  const std::uint64_t steps_before = sim.step_count();
-  const double height = rig.consolidated_height(), solid = rig.solid_fraction(), bulk = rig.bulk_density();
-  std::vector<tilth::vec3> positions_before, positions_after;
-  for (const auto& b : sim.bodies()) positions_before.push_back(b.position);
-  const auto curve = rig.shear([&](double f) { progress = 0.4 + 0.6 * f; });
+  progress = 0.4;
+  const double height = rig.consolidated_height();
+  const auto curve =
+      rig.shear([&](double f) { progress = 0.4 + 0.6 * f; }, [&](const tilth::soil_shear_rig&) { save(false); });
   for (const auto& b : sim.bodies()) positions_after.push_back(b.position);
   const shear_profile profile = profile_of(positions_before, positions_after, height, s.shear_displacement);
   tilth::io::write_file_atomically(dir / "displacement_profile.csv", [&](std::ostream& out) {
@@ -155,10 +202,10 @@ json run_load(const tilth::soil_shear_setup& s, const fs::path& dir, bool vtk, s
       out << profile.height[k] << ',' << profile.ratio[k] << ',' << profile.count[k] << '\n';
   });
   if (vtk) {
-    tilth::io::write_vtk_particles(dir / "particles_after.vtp", sim.particles(), {{"shape", shapes}});
+    tilth::io::write_vtk_particles(dir / "particles_after.vtp", sim.particles(), {{"shape", sphere_shapes(rig)}});
     tilth::io::write_vtk_bonds(dir / "bonds_after.vtp", sim.particles(), sim.bonds().bonds());
   }
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double wall = earlier_wall + std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   tilth::io::write_file_atomically(dir / "curve.csv", [&](std::ostream& out) {
     out << "time_s,displacement_m,shear_stress_Pa,normal_stress_Pa,lid_height_m,intact_bonds\n";
     out.precision(10);
@@ -224,8 +271,13 @@ json run_load(const tilth::soil_shear_setup& s, const fs::path& dir, bool vtk, s
   j["particle_steps_per_s"] =
       static_cast<double>(rig.particles().size()) * static_cast<double>(sim.step_count()) / wall;
   j["sphere_steps_per_s"] = static_cast<double>(spheres) * static_cast<double>(sim.step_count()) / wall;
+  static const char* stage_names[] = {"start", "settled", "consolidated", "shearing"};
+  j["resumed_from"] = {{"stage", stage_names[static_cast<int>(resumed_at)]}, {"step", resumed_step}};
+  if (!resume_note.empty()) j["resume_note"] = resume_note;
   j["settings_key"] = key;
   tilth::io::write_file_atomically(dir / "result.json", [&](std::ostream& out) { out << j.dump(2) << '\n'; });
+  std::error_code ignored;
+  fs::remove(checkpoint, ignored);
   progress = 1.0;
   return j;
 }
@@ -318,11 +370,18 @@ int run(int argc, char** argv) {
                  "shear strength: the highest smoothed stress up to this displacement (m; default 4e-3, GB/T 50123)");
   app.add_flag("!--no-vtk", vtk, "no VTK files");
   app.add_flag("--quiet", quiet, "no progress on stderr");
+  double checkpoint_every = 60.0;
+  app.add_option("--checkpoint-every", checkpoint_every,
+                 "save each running load's whole state to its folder (checkpoint.ckp) at the end of the settling and "
+                 "of the consolidation and every this many seconds of wall time in the shear (default 60; 0: never); "
+                 "started again, a load goes on from its checkpoint to the same result")
+      ->check(tilth::study::not_negative());
   tilth::study::add_plot_options(app);
   if (const int status = tilth::study::parse_command_line(app, argc, argv); status >= 0) return status;
 
   try {
     if (stresses_kpa.empty()) throw tilth::parameter_error("normal stress", "none", "at least one value in kPa");
+    tilth::check::non_negative("checkpoint every", checkpoint_every);
     // The loads, then each check's variant of every load (the same sample up to the shear).
     struct variant {
       std::string prefix, name;
@@ -357,7 +416,7 @@ int run(int argc, char** argv) {
       pool.emplace_back([&] {
         for (std::size_t k; (k = next++) < runs.size();) {
           try {
-            results[k] = run_load(runs[k], dirs[k], vtk, progress[k]);
+            results[k] = run_load(runs[k], dirs[k], vtk, checkpoint_every, progress[k]);
           } catch (const std::exception& e) {
             errors[k] = e.what();
             {  // at once, not only at the end: the other loads go on

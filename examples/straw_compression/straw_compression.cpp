@@ -43,6 +43,7 @@ nlohmann::ordered_json run_json(const tilth::straw_compression_result& r, double
   j["pulp_solid_fraction"] = r.pulp_solid_fraction;
   j["segment_height_m"] = r.height;
   j["steps"] = r.steps;
+  j["resumed_from_step"] = r.resumed_from_step;
   j["time_step_s"] = r.time_step;
   j["stiffest_bond_period_s"] = r.bond_period;
   j["plate_speed_m_s"] = plate_speed;
@@ -166,8 +167,14 @@ int run(int argc, char** argv) {
       ->check(CLI::Range(1, 1024));
   app.add_flag("--vtk", vtk, "write VTK snapshots of the spheres and bonds, before and after");
   app.add_flag("--quiet", quiet, "no progress on stderr");
+  app.add_option("--checkpoint-every", s.checkpoint_every,
+                 "save the run's whole state to <out>/checkpoint.ckp every this many seconds of wall time (default "
+                 "60; 0: never); started again with the same options, the run goes on from it to the same result")
+      ->check(tilth::study::not_negative());
   tilth::study::add_plot_options(app);
   if (const int status = tilth::study::parse_command_line(app, argc, argv); status >= 0) return status;
+  s.checkpoint_file = std::filesystem::path(out_dir) / "checkpoint.ckp";
+  s.checkpoint_key = tilth::study::options_key(app, {"--out", "--quiet", "--checkpoint-every", "--vtk"});
   s.implicit_rolling_friction = !explicit_rolling;
 
   try {

@@ -41,6 +41,8 @@ namespace tilth {
 ///   L::needs_spin_axis, law.reads_spin_axis()     the engine keeps w/|w| per sphere
 ///   law.leaves_rolling_moments()                  implicit rolling moments (an Integrator with
 ///                                                 resisted kicks applies them)
+///   h.checkpoint(archive)                         the history through a checkpoint archive
+///                                                 (io/checkpoint.hpp; needed to save a simulation)
 /// contact_model<Normal, Parts...> builds one from parts by role (contact/contact_model.hpp).
 template <class L>
 concept ContactLaw = std::default_initializable<typename L::history_type> &&
@@ -79,6 +81,9 @@ concept Integrator = requires(const motion_arrays& s, std::size_t i, const vec3&
 ///   n.previous_pairs() -> const pair_list&    the list before the last rebuild (history carry)
 ///   n.reference_positions() -> const vec3*    positions at the last build, or null
 ///   n.skin() -> double                        how far beyond reach the list looks
+/// Optional:
+///   n.checkpoint(archive)                     its state through a checkpoint archive
+///                                             (io/checkpoint.hpp; needed to save a simulation)
 template <class N>
 concept NeighbourSearch = requires(N& n, const N& cn, const particle_store& p, double margin) {
   { n.update(p, margin) } -> std::convertible_to<bool>;
@@ -98,6 +103,8 @@ concept NeighbourSearch = requires(N& n, const N& cn, const particle_store& p, d
 ///   b.renumber(new_index)             follows the engine's spatial reordering
 ///                                     (std::vector<std::uint32_t>: old index -> new)
 ///   b.shortest_period(), b.settings().min_steps_per_period   enter the stable time step
+///   b.checkpoint(archive)             its state through a checkpoint archive (io/checkpoint.hpp;
+///                                     needed to save a simulation)
 template <class B, class Simulation>
 concept BondModel = requires(B& b, Simulation& sim) { b.add_forces(sim); };
 

@@ -27,11 +27,13 @@
 #include <cmath>
 #include <concepts>
 #include <cstdint>
+#include <filesystem>
 #include <functional>
 #include <limits>
 #include <optional>
 #include <string>
 #include <type_traits>
+#include <typeinfo>
 #include <utility>
 #include <variant>
 #include <vector>
@@ -66,6 +68,7 @@
 #include "tilth/geometry/wall_motion.hpp"
 #include "tilth/integrate/time_step.hpp"
 #include "tilth/integrate/velocity_verlet.hpp"
+#include "tilth/io/checkpoint.hpp"
 #include "tilth/material/material_table.hpp"
 #include "tilth/neighbour/history_carry.hpp"
 #include "tilth/neighbour/linked_cell.hpp"
@@ -378,6 +381,98 @@ class simulation {
 
   particle_store& particles() noexcept { return particles_; }
   [[nodiscard]] const particle_store& particles() const noexcept { return particles_; }
+
+  // ---- checkpoints --------------------------------------------------------------------
+  // The whole state between two runs (docs/checkpoints.md): spheres, clumps, bonds with their
+  // state, contact histories, the neighbour list with its reference positions, walls with
+  // their motion state and servo integrals, surfaces where their motion has taken them, time,
+  // step count and counters. Loaded into a simulation set up as the one that saved it (same
+  // materials, law, bond table, walls, surfaces and wall motions; spheres may differ: they are
+  // replaced), the next run gives the same bytes as the saved one would have. What a
+  // simulation cannot save is the program's: its set-up and the functions of time that move
+  // walls (restored time gives them the same values). A run whose batches differ is not the
+  // same bytes: between observations the engine merges half kicks (run() with an observer at
+  // the checkpoint's step is the uninterrupted run to compare with).
+
+  /// The state through a checkpoint archive: a program appends its own state after it in the
+  /// same file (io/checkpoint.hpp). Writing reads the state only.
+  template <class Archive>
+  void checkpoint(Archive& a) {
+    a.section("simulation");
+    a.expect("simulation type", std::string(typeid(simulation).name()));
+    a.expect("materials", materials_.size());
+    a.expect("plane walls", walls_.size());
+    a.section("particles");
+    if constexpr (!Archive::loading) {
+      if (shares_pending_) {
+        // The straddling pairs' shares, added as the next pass would add them: a loading
+        // simulation then needs neither the share plan nor the same thread count.
+        particle_store folded = particles_;
+        add_pending_shares(folded);
+        a(folded);
+      } else {
+        a(particles_);
+      }
+    } else {
+      a(particles_);
+    }
+    a(bodies_, has_bodies_);
+    a.section("contacts");
+    a(pair_history_, pair_touching_);
+    a.section("walls");
+    a(walls_, wall_candidates_, wall_history_, wall_reference_point_, wall_force_, wall_torque_, servos_,
+      wall_candidates_current_);
+    a.section("surfaces");
+    a(surfaces_);
+    a.section("neighbour search");
+    if constexpr (requires { search_.checkpoint(a); })
+      a(search_);
+    else
+      static_assert(
+          requires { search_.checkpoint(a); }, "NeighbourSearch: needs checkpoint(Archive&) to save");
+    a.section("bonds");
+    if constexpr (requires { bonds_.checkpoint(a); })
+      a(bonds_);
+    else
+      static_assert(
+          requires { bonds_.checkpoint(a); }, "BondModel: needs checkpoint(Archive&) to save");
+    a.section("counters");
+    a(settings_.time_step, builds_since_sort_, drift_bound_, member_displacement_squared_, list_size_, time_,
+      step_count_, pair_contacts_, wall_contacts_, smallest_radius_, largest_radius_, time_step_checked_,
+      forces_current_);
+    if constexpr (Archive::loading) {
+      check_loaded(a);
+      after_load();
+    }
+  }
+
+  /// Writes the state to `path` whole (write, then rename): a killed run leaves the last
+  /// complete checkpoint. The state is not changed.
+  void save_checkpoint(const std::filesystem::path& path) const {
+    io::checkpoint_writer w;
+    write_checkpoint(w);
+    w.save(path);
+  }
+  /// The state into a writer the caller goes on writing (a program's own state after it).
+  void write_checkpoint(io::checkpoint_writer& w) const {
+    const_cast<simulation&>(*this).checkpoint(w);  // the writer only reads
+  }
+  /// Replaces the state with the one saved at `path`; a file that does not fit this set-up,
+  /// or is truncated or damaged, is refused with an io::checkpoint_error and changes nothing.
+  void load_checkpoint(const std::filesystem::path& path) {
+    io::checkpoint_reader r(path);
+    simulation loaded = copy_for_loading();
+    loaded.checkpoint(r);
+    r.finish();  // before taking the state: a file with more in it is not this simulation's
+    adopt_loaded(std::move(loaded));
+  }
+  /// The same from a reader the caller goes on reading (a program's own state after it); a
+  /// refused simulation part changes nothing, the caller's parts after it are the caller's.
+  void load_checkpoint(io::checkpoint_reader& r) {
+    simulation loaded = copy_for_loading();
+    loaded.checkpoint(r);
+    adopt_loaded(std::move(loaded));
+  }
   [[nodiscard]] vec3 gravity() const noexcept { return settings_.gravity; }
 
   // ---- observing ----------------------------------------------------------------------
@@ -560,6 +655,118 @@ class simulation {
     return index;
   }
 
+  // ---- checkpoint helpers --------------------------------------------------------------
+
+  /// The pending shares added into q's forces in the order the next pass over the spheres adds
+  /// them (chunk by chunk, each in plan order): the same sums, bit for bit.
+  void add_pending_shares(particle_store& q) const {
+    double* const rolling_moment = rolling_moments_live() ? q.rolling_moment.data() : nullptr;
+    const std::size_t chunks = share_plan_start_.empty() ? 0 : share_plan_start_.size() - 1;
+    for (std::size_t c = 0; c < chunks; ++c)
+      engine::add_shares(q.force.data(), q.torque.data(), rolling_moment, share_plan_.data() + share_plan_start_[c],
+                         share_plan_.data() + share_plan_start_[c + 1], share_values_.data() + share_plan_start_[c],
+                         pair_touching_.data());
+  }
+
+  /// A simulation to load into: this one's set-up (materials, law, bond model, walls, surfaces,
+  /// wall motions), so a refused file leaves this one as it was.
+  [[nodiscard]] simulation copy_for_loading() const {
+    simulation copy(materials_, settings_, law_, search_, bonds_);
+    copy.walls_ = walls_;        // their count is checked, their state loaded
+    copy.surfaces_ = surfaces_;  // their shapes and materials are checked, their state loaded
+    return copy;
+  }
+  /// Takes the loaded state; the wall motions (functions of time, not saved) stay.
+  void adopt_loaded(simulation&& loaded) {
+    std::vector<std::function<vec3(double)>> motions = std::move(plane_motion_);
+    *this = std::move(loaded);
+    plane_motion_ = std::move(motions);
+  }
+  /// After a load: the share plan for this thread count (the saved shares were added).
+  void after_load() {
+    shares_pending_ = false;
+    share_values_.clear();
+    row_split_.assign(2, 0);
+    split_rows();
+  }
+
+  /// The loaded arrays fit one another and hold values add_sphere, add_clump and add_wall
+  /// would accept (a file that passed its checksum but not these was written by other code).
+  template <class Archive>
+  void check_loaded(Archive& a) const {
+    const particle_store& p = particles_;
+    const std::size_t n = p.size();
+    const auto where = [](const char* what, std::size_t i) { return std::string(what) + " " + std::to_string(i); };
+    if (!(settings_.time_step > 0.0) || !std::isfinite(settings_.time_step)) a.fail("a time step that is not positive");
+    if (!std::isfinite(time_)) a.fail("a time that is not finite");
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!p.position[i].allFinite() || !inside_domain(p.position[i]))
+        a.fail(where("sphere", i) + " outside the domain " + domain_text());
+      if (!(p.radius[i] > 0.0) || !std::isfinite(p.radius[i])) a.fail(where("sphere", i) + " with a radius not > 0");
+      if (!(p.mass[i] > 0.0) || !(p.inverse_mass[i] > 0.0) || !(p.moment_of_inertia[i] > 0.0) ||
+          !std::isfinite(p.mass[i] + p.inverse_mass[i] + p.moment_of_inertia[i] + p.inverse_moment_of_inertia[i]) ||
+          !(p.inverse_moment_of_inertia[i] >= 0.0))
+        a.fail(where("sphere", i) + " with a mass or inertia not > 0");
+      if (!p.velocity[i].allFinite() || !p.angular_velocity[i].allFinite() || !p.force[i].allFinite() ||
+          !p.torque[i].allFinite() || !std::isfinite(p.rolling_moment[i]) || !p.spin_axis[i].allFinite() ||
+          !p.body_arm[i].allFinite())
+        a.fail(where("sphere", i) + " with a motion that is not finite");
+      if (p.material[i] >= materials_.size() || materials_[p.material[i]].rigid())
+        a.fail(where("sphere", i) + " of a material that is not a particle material here");
+    }
+    // The radii bounds are the spheres', and no sphere moves faster than the runaway check allows
+    // (a run that saved such a state would have stopped the step before).
+    double smallest = std::numeric_limits<double>::infinity(), largest = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      smallest = std::min(smallest, p.radius[i]);
+      largest = std::max(largest, p.radius[i]);
+    }
+    if (n > 0 && (smallest != smallest_radius_ || largest != largest_radius_))
+      a.fail("radius bounds that are not the spheres'");
+    const double fastest = settings_.runaway_displacement_fraction * smallest / settings_.time_step;
+    for (std::size_t i = 0; i < n; ++i)
+      if (!(p.velocity[i].norm() <= fastest)) a.fail(where("sphere", i) + " faster than the runaway limit");
+    for (std::size_t b = 0; b < bodies_.size(); ++b) {
+      const rigid_body& body = bodies_[b];
+      if (!(body.mass > 0.0) || !std::isfinite(body.mass) || !(body.inverse_mass > 0.0) || !body.position.allFinite() ||
+          !body.velocity.allFinite() || !body.angular_momentum.allFinite() || !body.principal_moments.allFinite() ||
+          !(body.principal_moments.minCoeff() >= 0.0) || !body.orientation.coeffs().allFinite() ||
+          std::abs(body.orientation.norm() - 1.0) > 1e-6)
+        a.fail(where("clump", b) + " with a mass, inertia, orientation or motion out of range");
+    }
+    for (const plane& w : walls_)
+      if (!w.point.allFinite() || !w.velocity.allFinite() || !w.normal.allFinite() ||
+          std::abs(w.normal.norm() - 1.0) > 1e-9 || w.material >= materials_.size())
+        a.fail("a plane wall with a point, normal, velocity or material out of range");
+    for (std::size_t s = 0; s < surfaces_.size(); ++s)
+      for (const std::uint32_t i : surfaces_.at(s).candidates)
+        if (i >= n) a.fail("a surface candidate beyond the spheres");
+    if constexpr (requires { search_.reference_count(); })
+      if (list_size_ == n && search_.reference_positions() != nullptr && search_.reference_count() != n)
+        a.fail("neighbour-list reference positions that do not match the spheres");
+    if constexpr (requires { bonds_.fits(n); })
+      if (!bonds_.fits(n)) a.fail("bonds between spheres that are not there");
+    const pair_list& list = search_.pairs();
+    if (pair_history_.size() != list.size() || pair_touching_.size() != list.size())
+      a.fail("contact histories that do not match the pair list");
+    if (list.rows() > n) a.fail("a pair list with more rows than spheres");
+    for (const std::uint32_t j : list.partner)
+      if (j >= n) a.fail("a pair partner beyond the spheres");
+    if (wall_candidates_.size() != walls_.size() || wall_history_.size() != walls_.size() ||
+        wall_force_.size() != walls_.size() || wall_torque_.size() != walls_.size() || servos_.size() > walls_.size())
+      a.fail("wall arrays of different counts");
+    for (std::size_t w = 0; w < walls_.size(); ++w) {
+      if (wall_history_[w].size() != wall_candidates_[w].size()) a.fail("wall histories that do not match");
+      for (const std::uint32_t i : wall_candidates_[w])
+        if (i >= n) a.fail("a wall candidate beyond the spheres");
+    }
+    for (const rigid_body& b : bodies_)
+      for (const std::uint32_t m : b.members)
+        if (m >= n || b.offsets.size() != b.members.size()) a.fail("a clump member beyond the spheres");
+    for (std::size_t i = 0; i < n; ++i)
+      if (p.body[i] != no_body && p.body[i] >= bodies_.size()) a.fail("a sphere of a clump that is not there");
+  }
+
   // ---- forces -------------------------------------------------------------------------
 
   using pair_pass_type = engine::pair_pass<ContactLaw>;
@@ -725,8 +932,14 @@ class simulation {
     particle_store& p = particles_;
     // The engine bounds the displacement; without reference positions the search checks itself.
     const bool measured = list_size_ == p.size() && search_.reference_positions() != nullptr;
-    const bool rebuilt =
-        measured ? search_.update(p, interaction_margin(), moved_squared()) : search_.update(p, interaction_margin());
+    bool rebuilt = false;
+    if (measured) {
+      const double moved = moved_squared();
+      if (std::isnan(moved)) stop_not_finite();  // a sphere's position is NaN: no cell holds it
+      rebuilt = search_.update(p, interaction_margin(), moved);
+    } else {
+      rebuilt = search_.update(p, interaction_margin());
+    }
     if (rebuilt) {
       list_size_ = p.size();
       drift_bound_ = 0.0;
@@ -1014,6 +1227,13 @@ class simulation {
               detail::format_number(settings_.hertz_steps_per_contact) + "); set allow_unstable_time_step to override");
     }
     time_step_checked_ = true;
+  }
+
+  /// Stops the run naming the first sphere whose position or velocity is not finite.
+  void stop_not_finite() const {
+    if (const auto what =
+            engine::runaway_diagnosis(particles_, std::numeric_limits<double>::infinity(), settings_.time_step))
+      throw stability_error(*what, step_count_, stable_time_step());
   }
 
   void check_runaway(double max_speed_squared) {

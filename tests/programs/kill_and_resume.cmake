@@ -2,7 +2,9 @@
 # no output file in its folder is partial, lets it finish, and checks that the result equals an
 # uninterrupted run's. -DCOMMAND=<program;args with @OUT@> -DWORK=<folder> -DRESULT=<file in
 # the output folder> -DFIELDS=<JSON members to compare, a/b for nested> [-DKILLS=5] [-DSEED=1]
-# [-DEARLIEST=2] [-DLATEST=20] (seconds after each start).
+# [-DEARLIEST=2] [-DLATEST=20] (seconds after each start) [-DRESUMED=<JSON members>: at least
+# one must be above 0 in the resumed result - the step a run went on from - so the resume is
+# shown to have used a checkpoint rather than started again].
 foreach(default KILLS=5 SEED=1 EARLIEST=2 LATEST=20)
   string(REPLACE "=" ";" pair "${default}")
   list(GET pair 0 name)
@@ -108,4 +110,17 @@ foreach(field IN LISTS FIELDS)
     message(FATAL_ERROR "${field}: ${resumed} after ${killed} kills, ${reference} uninterrupted")
   endif()
 endforeach()
+if(DEFINED RESUMED)
+  set(from_any 0)
+  foreach(field IN LISTS RESUMED)
+    result_field("${WORK}/killed" "${field}" from)
+    message(STATUS "${field}: ${from}")
+    if(from GREATER 0)
+      set(from_any 1)
+    endif()
+  endforeach()
+  if(NOT from_any)
+    message(FATAL_ERROR "${RESUMED}: all 0, no run went on from a checkpoint")
+  endif()
+endif()
 message(STATUS "${killed} kills, no partial output, and the same ${FIELDS} as the uninterrupted run")

@@ -208,7 +208,7 @@ void update_bond_lanes(bond_arrays& b, const bond_motion& m, bond_output& out, s
     const double axial = signed_weight * -normal_force + (1.0 - signed_weight) * lane_abs(normal_force);
     const double sigma = axial * inv_area[k] + std::sqrt(squared_norm(bending)) * r_over_i[k];
     const double tau = std::sqrt(squared_norm(shear)) * inv_area[k] + lane_abs(twist_moment) * r_over_j[k];
-    const double fails = (sigma >= sigma_c[k]) | (tau >= tau_c[k]) ? 1.0 : 0.0;
+    const double fails = ((sigma >= sigma_c[k]) | (tau >= tau_c[k])) ? 1.0 : 0.0;
     lane_vec3 force = normal_force * n + shear, twist = twist_moment * n;
     if constexpr (Damped) {
       force = force - (cn[k] * v_n) * n - cs[k] * v_t;

@@ -73,6 +73,11 @@ struct bond {
   double twist_moment = 0.0;                            ///< M_n on i along n
   vec3 bending_moment = vec3::Zero();                   ///< on i
   vec3 normal = vec3::UnitZ();                          ///< at the last update
+
+  template <class Archive>
+  void checkpoint(Archive& a) {
+    a(i, j, family, radius, area, polar_moment, normal_force, shear_force, twist_moment, bending_moment, normal);
+  }
 };
 
 enum class bond_failure { tension, shear };
@@ -84,6 +89,11 @@ struct bond_break_event {
   std::int32_t family = 0;
   std::uint32_t id_i = 0, id_j = 0;                ///< stable sphere ids
   double normal_stress = 0.0, shear_stress = 0.0;  ///< sigma_max, tau_max at failure (Pa)
+
+  template <class Archive>
+  void checkpoint(Archive& a) {
+    a(time, position, mode, family, id_i, id_j, normal_stress, shear_stress);
+  }
 };
 
 class parallel_bonds {
@@ -151,6 +161,46 @@ class parallel_bonds {
     last_step_ = sim.step_count();
     series_.push_back({sim.time(), live_.size()});
     check_time_step(p, sim.time_step());
+  }
+
+  /// The bonds' state through a checkpoint archive (io/checkpoint.hpp): the intact bonds with
+  /// their forces, the broken ones, the events and counts. The table and settings are the
+  /// program's (given to the constructor): a loading model has the same families.
+  template <class Archive>
+  void checkpoint(Archive& a) {
+    a.expect("bond families", table_.family_count());
+    live_.for_each_array([&](auto& values) { a(values); });
+    a(output_.force_x, output_.force_y, output_.force_z, output_.torque_x, output_.torque_y, output_.torque_z);
+    a(output_.broken, output_.normal_stress, output_.shear_stress, output_.bonds);
+    a(end_start_, end_slot_, broken_, broken_index_, formed_family_, damped_, events_, series_, warnings_, formed_);
+    a(last_step_, shortest_period_);
+    if constexpr (Archive::loading) {
+      bool even = true;
+      live_.for_each_array([&](const auto& values) { even = even && values.size() == live_.size(); });
+      for (const std::uint32_t slot : end_slot_) even = even && slot < 2 * live_.size();
+      if (!even) a.fail("bond arrays of different lengths");
+    }
+  }
+
+  /// Whether every bond joins spheres below n, is of a family of the table, and every sphere's
+  /// bond ends lie below n (a loaded checkpoint's bonds fit its spheres and this model).
+  [[nodiscard]] bool fits(std::size_t n) const {
+    const auto family = [this](std::int32_t f) {
+      return f >= 0 && static_cast<std::size_t>(f) < table_.family_count();
+    };
+    for (std::size_t k = 0; k < live_.size(); ++k)
+      if (live_.i[k] >= n || live_.j[k] >= n || !family(live_.family[k])) return false;
+    for (const bond& b : broken_)
+      if (b.i >= n || b.j >= n || !family(-1 - b.family)) return false;
+    for (const std::int32_t f : formed_family_)
+      if (!family(f)) return false;
+    for (const bond_break_event& e : events_)
+      if (!family(e.family)) return false;
+    if (end_start_.empty()) return live_.size() == 0;
+    if (end_start_.size() > n + 1 || end_start_.front() != 0 || end_start_.back() != end_slot_.size()) return false;
+    for (std::size_t s = 1; s < end_start_.size(); ++s)
+      if (end_start_[s] < end_start_[s - 1]) return false;
+    return true;
   }
 
   /// The sphere with old index k is now new_index[k].
@@ -224,7 +274,11 @@ class parallel_bonds {
     const std::size_t n = p.size();
     const double m = settings_.contact_radius_multiplier;
     double largest = 0.0;
-    for (std::size_t k = 0; k < n; ++k) largest = std::max(largest, p.radius[k]);
+    for (std::size_t k = 0; k < n; ++k) {
+      largest = std::max(largest, p.radius[k]);
+      if (!p.position[k].allFinite())
+        throw parameter_error("sphere positions at bond formation", "not finite", "finite numbers (the run blew up)");
+    }
     std::vector<bond> formed;
     if (n < 2 || !(largest > 0.0)) {
       index_ends(n);

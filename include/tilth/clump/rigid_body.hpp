@@ -25,6 +25,11 @@ struct rigid_body {
   std::vector<std::uint32_t> members;                               ///< sphere indices (renumbered with sorting)
   std::vector<vec3> offsets;  ///< member centres in the body frame, from the centre of mass
 
+  template <class Archive>
+  void checkpoint(Archive& a) {
+    a(mass, inverse_mass, principal_moments, position, velocity, orientation, angular_momentum, members, offsets);
+  }
+
   /// The least mass a contact on a member at body-frame offset a can meet along its normal
   /// (docs/physics.md §6). The normal of a contact on a sphere passes through its centre, so
   /// 1/m = 1/M + (a x n)^T I^-1 (a x n) <= 1/M + |a|^2 l_a, l_a the largest eigenvalue of I^-1

@@ -216,6 +216,11 @@ class contact_model {
     [[no_unique_address]] typename tangential_type::history tangential{};
     [[no_unique_address]] typename rolling_type::history rolling{};
     [[no_unique_address]] typename adjusting_info::histories adjusting{};
+
+    template <class Archive>
+    void checkpoint(Archive& a) {
+      a(normal, tangential, rolling, adjusting);
+    }
   };
 
   contact_model() = default;

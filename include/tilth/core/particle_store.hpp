@@ -109,31 +109,36 @@ class particle_store {
     body[i] = b;
   }
 
-  /// Reorders every per-sphere array: sphere order[k] becomes sphere k. Every array of this
-  /// store is listed here, so none can be left in the old order (the engine's spatial sort;
-  /// the other per-sphere state follows with renumber(new_index), new_index[order[k]] = k).
+  /// f(array) for every per-sphere array of this store. Every array is listed here, so the
+  /// reordering and the checkpoint cannot leave one out.
+  template <class F>
+  void for_each_array(F&& f) {
+    f(position), f(velocity), f(angular_velocity), f(force), f(torque), f(rolling_moment), f(radius), f(mass);
+    f(moment_of_inertia), f(inverse_mass), f(inverse_moment_of_inertia), f(spin_axis), f(material), f(id), f(body);
+    f(body_arm);
+  }
+
+  /// Reorders every per-sphere array: sphere order[k] becomes sphere k (the engine's spatial
+  /// sort; the other per-sphere state follows with renumber(new_index), new_index[order[k]] = k).
   void permute(const std::vector<std::uint32_t>& order) {
-    const auto apply = [&](auto& values) {
+    for_each_array([&](auto& values) {
       std::remove_reference_t<decltype(values)> sorted(values.size());
       for (std::size_t k = 0; k < order.size(); ++k) sorted[k] = values[order[k]];
       values.swap(sorted);
-    };
-    apply(position);
-    apply(velocity);
-    apply(angular_velocity);
-    apply(force);
-    apply(torque);
-    apply(rolling_moment);
-    apply(radius);
-    apply(mass);
-    apply(moment_of_inertia);
-    apply(inverse_mass);
-    apply(inverse_moment_of_inertia);
-    apply(spin_axis);
-    apply(material);
-    apply(id);
-    apply(body);
-    apply(body_arm);
+    });
+  }
+
+  /// The whole store through a checkpoint archive (io/checkpoint.hpp); a loaded store is
+  /// checked for arrays of one length.
+  template <class Archive>
+  void checkpoint(Archive& a) {
+    for_each_array([&](auto& values) { a(values); });
+    a(next_id_, members_);
+    if constexpr (Archive::loading) {
+      bool even = true;
+      for_each_array([&](const auto& values) { even = even && values.size() == position.size(); });
+      if (!even) a.fail("particle arrays of different lengths");
+    }
   }
 
   /// Appends a solid sphere of the given density; returns its index.

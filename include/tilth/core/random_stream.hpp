@@ -15,6 +15,12 @@ class random_stream {
   double uniform() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }
   double uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
 
+  /// The engine's state through a checkpoint archive (io/checkpoint.hpp).
+  template <class Archive>
+  void checkpoint(Archive& a) {
+    a(engine_);
+  }
+
  private:
   std::mt19937_64 engine_;
 };

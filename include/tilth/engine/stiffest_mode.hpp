@@ -48,6 +48,11 @@ struct stiffest_mode {
   int iterations = 0;
   std::size_t block = 0;      ///< the block that moves most in the mode (mass-weighted)
   vec3 where = vec3::Zero();  ///< its centre of mass (filled by simulation::stiffest_mode)
+
+  template <class Archive>
+  void checkpoint(Archive& a) {
+    a(angular_frequency, damping_ratio, critical_time_step, iterations, block, where);
+  }
 };
 
 /// A vector over the blocks, six entries each (translation, rotation): a mode's shape.

@@ -41,6 +41,11 @@ class surface_set {
     vec3 normal = vec3::Zero();
     history_type history{};
     bool used = false;
+
+    template <class Archive>
+    void checkpoint(Archive& a) {
+      a(feature, normal, history, used);
+    }
   };
   struct surface {
     surface_shape shape;
@@ -156,6 +161,23 @@ class surface_set {
       }
     }
     return touching;
+  }
+
+  /// Every surface's state through a checkpoint archive (io/checkpoint.hpp): its shape where
+  /// the motion has taken it, the axis point, forces, candidates and contact histories. The
+  /// shapes, materials and motion laws are the program's: the loading set has the same surfaces.
+  template <class Archive>
+  void checkpoint(Archive& a) {
+    a.expect("surfaces", surfaces_.size());
+    for (surface& s : surfaces_) {
+      a.expect("surface shape kind", s.shape.index());
+      a.expect("surface material", s.material);
+      std::visit([&](auto& shape) { a(shape); }, s.shape);
+      a(s.motion.axis_point, s.force, s.torque, s.extent, s.moved, s.candidates, s.reaches, s.slots);
+      if constexpr (Archive::loading)
+        if (s.reaches.size() != s.candidates.size() || s.slots.size() != s.candidates.size())
+          a.fail("surface candidates, reaches and contact slots of different counts");
+    }
   }
 
   /// The spheres were renumbered (new_index[old] = new): candidates and their slots follow,

@@ -84,6 +84,11 @@ struct annulus_wall {
     if (distance > 0.0 && distance < reach) out.push_back({q, d / distance, distance, feature, region});
   }
   /// Turns the ring by `rotation` about `pivot`, then shifts it.
+  template <class Archive>
+  void checkpoint(Archive& a) {
+    a(centre, axis, inner_radius, outer_radius);
+  }
+
   void transform(const Eigen::Matrix3d& rotation, const vec3& pivot, const vec3& shift) {
     centre = pivot + rotation * (centre - pivot) + shift;
     axis = (rotation * axis).normalized();

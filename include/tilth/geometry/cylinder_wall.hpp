@@ -73,6 +73,11 @@ struct cylinder_wall {
       out.push_back({centre - gap * n, n, gap, 0u, mesh_region::face});
   }
   /// Turns the cylinder by `rotation` about `centre`, then shifts it.
+  template <class Archive>
+  void checkpoint(Archive& a) {
+    a(base, axis, radius, length, inside);
+  }
+
   void transform(const Eigen::Matrix3d& rotation, const vec3& centre, const vec3& shift) {
     base = centre + rotation * (base - centre) + shift;
     axis = (rotation * axis).normalized();

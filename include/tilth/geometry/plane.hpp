@@ -25,6 +25,11 @@ struct plane {
   }
 
   [[nodiscard]] double signed_distance(const vec3& x) const { return (x - point).dot(normal); }
+
+  template <class Archive>
+  void checkpoint(Archive& a) {
+    a(point, normal, material, velocity);
+  }
 };
 
 }  // namespace tilth

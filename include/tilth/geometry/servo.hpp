@@ -29,6 +29,12 @@ struct servo_control {
   double filtered_force = 0.0;     ///< N, state
   bool filter_started = false;     ///< state: the filter starts from the first measurement
 
+  template <class Archive>
+  void checkpoint(Archive& a) {
+    a(target_force, proportional_gain, integral_gain, max_speed, integral_band, force_filter_time, integral,
+      filtered_force, filter_started);
+  }
+
   static servo_control for_stiffness(double target_force, double bed_stiffness, double time_constant,
                                      double max_speed) {
     check::positive("servo bed stiffness", bed_stiffness);

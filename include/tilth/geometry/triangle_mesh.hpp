@@ -76,6 +76,15 @@ class triangle_mesh {
     return triangles_.size() + edges_.size() + vertices_.size();
   }
 
+  /// The vertices (what a motion changes) through a checkpoint archive (io/checkpoint.hpp);
+  /// the topology is the program's, checked by its size.
+  template <class Archive>
+  void checkpoint(Archive& a) {
+    a.expect("mesh triangles", triangles_.size());
+    a.expect("mesh vertices", vertices_.size());
+    a(vertices_);
+  }
+
   /// Moves every vertex rigidly: x -> centre + R (x - centre) + shift.
   void transform(const Eigen::Matrix3d& rotation, const vec3& centre, const vec3& shift) {
     for (vec3& x : vertices_) x = centre + rotation * (x - centre) + shift;

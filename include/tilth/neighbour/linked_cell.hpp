@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "tilth/core/errors.hpp"
 #include "tilth/core/particle_store.hpp"
 #include "tilth/neighbour/pair_list.hpp"
 #include "tilth/neighbour/pair_owner.hpp"
@@ -45,18 +46,32 @@ class linked_cell : public rebuild_every_step<linked_cell> {
       if (n > 0) {
         lo = hi = p.position[0];
         r_min = r_max = p.radius[0];
+        bool finite = p.position[0].allFinite();
         for (std::size_t i = 1; i < n; ++i) {
+          finite = finite && p.position[i].allFinite();
           lo = lo.cwiseMin(p.position[i]);
           hi = hi.cwiseMax(p.position[i]);
           r_min = std::min(r_min, p.radius[i]);
           r_max = std::max(r_max, p.radius[i]);
         }
+        // A position that is not finite has no cell (the engine's runaway check stops a run first).
+        if (!finite) throw parameter_error("sphere positions", "not finite", "finite numbers (the run has blown up)");
       }
       const vec3 extent = (hi - lo).cwiseMax(vec3::Constant(1e-300));
       double h = std::max(2.0 * r_min + margin, (2.0 * r_max + margin) / 8.0);
       const double volume_per_cell_floor = extent.prod() / (8.0 * static_cast<double>(n) + 64.0);
       h = std::max(h, std::cbrt(volume_per_cell_floor));
       if (!(h > 0.0)) h = 1.0;
+      // At most 64 (n + 64) cells, whatever the box's shape: a sphere flung far along one axis
+      // (a run blowing up) makes the box long and thin, where the volume floor alone allows more
+      // cells than memory (or than an integer) holds.
+      const double most_cells = 64.0 * (static_cast<double>(n) + 64.0);
+      const auto cells_of = [&extent](double size) {
+        double c = 1.0;
+        for (int d = 0; d < 3; ++d) c *= std::floor(extent[d] / size) + 1.0;
+        return c;
+      };
+      while (cells_of(h) > most_cells) h *= 2.0;
       cell_size = h;
       origin = lo;
       std::int64_t cells = 1;

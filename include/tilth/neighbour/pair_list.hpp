@@ -22,6 +22,16 @@ struct pair_list {
   /// Closes the current row (the partners pushed since the last close).
   void close_row() { row_start.push_back(static_cast<std::uint32_t>(partner.size())); }
 
+  template <class Archive>
+  void checkpoint(Archive& a) {
+    a(row_start, partner);
+    if constexpr (Archive::loading) {
+      bool sorted = !row_start.empty() && row_start.front() == 0 && row_start.back() == partner.size();
+      for (std::size_t r = 1; sorted && r < row_start.size(); ++r) sorted = row_start[r - 1] <= row_start[r];
+      if (!sorted) a.fail("a pair list whose rows do not add up");
+    }
+  }
+
   /// f(i, j, k) for every pair, k its position in the list (the index of its history).
   template <class F>
   void for_each_pair(F&& f) const {

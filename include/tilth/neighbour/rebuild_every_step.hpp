@@ -14,6 +14,7 @@
 //   const pair_list& pairs() const                      pairs within R_i + R_j + margin (at least)
 //   const pair_list& previous_pairs() const             the list before the last rebuild
 //   double skin() const                                 how far beyond reach the list looks
+//   template <class Archive> void checkpoint(Archive&)  optional: its state (io/checkpoint.hpp)
 #include <utility>
 
 #include "tilth/core/particle_store.hpp"
@@ -35,6 +36,10 @@ class rebuild_every_step {
   [[nodiscard]] double skin() const noexcept { return 0.0; }
   [[nodiscard]] const pair_list& pairs() const noexcept { return current_; }
   [[nodiscard]] const pair_list& previous_pairs() const noexcept { return previous_; }
+  template <class Archive>
+  void checkpoint(Archive& a) {
+    a(current_, previous_);
+  }
 
  private:
   pair_list current_;

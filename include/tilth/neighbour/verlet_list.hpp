@@ -36,7 +36,8 @@ class verlet_list {
   /// caller against reference_positions() (the engine does it in its parallel drift pass).
   bool update(const particle_store& p, double margin, double max_displacement_squared) {
     const bool stale = !built_ || p.size() != reference_.size() || margin != built_margin_;
-    if (!stale && !(max_displacement_squared > 0.25 * skin_ * skin_)) return false;
+    // A NaN displacement rebuilds (and the finder refuses the positions that made it).
+    if (!stale && max_displacement_squared <= 0.25 * skin_ * skin_) return false;
     rebuild(p, margin);
     return true;
   }
@@ -48,6 +49,17 @@ class verlet_list {
   [[nodiscard]] const pair_list& previous_pairs() const noexcept { return previous_; }
   [[nodiscard]] double skin() const noexcept { return skin_; }
   [[nodiscard]] std::uint64_t builds() const noexcept { return builds_; }
+  /// Spheres in the reference positions (those of the last build).
+  [[nodiscard]] std::size_t reference_count() const noexcept { return reference_.size(); }
+
+  /// The list, its reference positions and its counters through a checkpoint archive
+  /// (io/checkpoint.hpp): a loaded list is the one that was saved, so it is rebuilt when the
+  /// saved one would have been.
+  template <class Archive>
+  void checkpoint(Archive& a) {
+    a.expect("neighbour skin", skin_);
+    a(built_, built_margin_, builds_, reference_, current_, previous_);
+  }
 
  private:
   void rebuild(const particle_store& p, double margin) {

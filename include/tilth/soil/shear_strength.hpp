@@ -15,6 +15,11 @@ struct soil_shear_point {
   double normal_stress = 0.0;  ///< Pa, the lid's
   double lid_height = 0.0;     ///< m above the floor (dilation)
   std::size_t intact_bonds = 0;
+
+  template <class Archive>
+  void checkpoint(Archive& a) {
+    a(time, displacement, shear_stress, normal_stress, lid_height, intact_bonds);
+  }
 };
 
 /// What a curve gives: its peak over the whole travel, and the shear strength by the rule of

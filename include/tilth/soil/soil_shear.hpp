@@ -13,11 +13,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <filesystem>
 #include <functional>
 #include <limits>
 #include <memory>
 #include <numbers>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "tilth/bond/parallel_bonds.hpp"
@@ -28,6 +30,7 @@
 #include "tilth/geometry/annulus_wall.hpp"
 #include "tilth/geometry/cylinder_wall.hpp"
 #include "tilth/geometry/servo.hpp"
+#include "tilth/io/checkpoint.hpp"
 #include "tilth/neighbour/linked_cell.hpp"
 #include "tilth/neighbour/verlet_list.hpp"
 #include "tilth/simulation.hpp"
@@ -235,6 +238,39 @@ class soil_shear_rig {
     sim_->set_time_step(dt_);
   }
 
+  /// Where the test stands: a checkpoint records it, and a loaded rig goes on from there.
+  enum class stage : std::int32_t { placed, settled, consolidated, shearing };
+  [[nodiscard]] stage current_stage() const noexcept { return stage_; }
+
+  /// Saves the rig's and the simulation's whole state to `path` (written whole), under `key`
+  /// (the caller's description of the set-up), with the caller's fields: extra(archive) names
+  /// them, as io/checkpoint.hpp's checkpoint members do. At a stage's end or at a point of the
+  /// shear (the `save` callback of shear()).
+  template <class Extra>
+  void save_checkpoint(const std::filesystem::path& path, const std::string& key, Extra&& extra) const {
+    io::checkpoint_writer w;
+    w.section("soil shear");
+    std::string k = key;
+    w(k);
+    const_cast<soil_shear_rig&>(*this).state(w);  // the writer only reads
+    extra(w);
+    sim_->write_checkpoint(w);
+    w.save(path);
+  }
+  /// Loads a checkpoint saved under `key` into this rig, freshly made from the same set-up.
+  /// A file of another key, or damaged, throws io::checkpoint_error, and may leave this rig's
+  /// own fields changed: make a new rig then.
+  template <class Extra>
+  void load_checkpoint(const std::filesystem::path& path, const std::string& key, Extra&& extra) {
+    io::checkpoint_reader r(path);
+    r.section("soil shear");
+    r.expect("set-up", key);
+    state(r);
+    extra(r);
+    sim_->load_checkpoint(r);
+    r.finish();
+  }
+
   /// Rains the particles in and lets them come to rest: their rms speed below rest_speed (the
   /// agitation the shear will not notice), checked every 200 steps after 0.05 s.
   void settle() {
@@ -252,6 +288,7 @@ class soil_shear_rig {
                                 detail::format_number(std::sqrt(2.0 * sim_->kinetic_energy() / mass)) +
                                 " m/s after it, rest below " + detail::format_number(rest_speed) + " m/s)");
     settled_height_ = top_of_particles();
+    stage_ = stage::settled;
   }
 
   /// Brings the lid down onto the soil and holds the normal stress until, over hold_time, every
@@ -352,18 +389,28 @@ class soil_shear_rig {
                             "a value that fills the upper box: the consolidated sample is " +
                                 detail::format_number(consolidated_height_) + " m high, the boxes part at " +
                                 detail::format_number(0.5 * setup_.ring_height) + " m");
+    stage_ = stage::consolidated;
     return consolidated_height_;
   }
 
-  /// Shears to the displacement, recording a point every record_interval; `progress(fraction)`.
-  template <class Progress>
-  std::vector<soil_shear_point> shear(Progress&& progress) {
-    *shear_start_ = sim_->time();
-    const double t0 = sim_->time(), duration = setup_.shear_displacement / setup_.shear_speed;
-    std::vector<soil_shear_point> curve;
-    // Points every record_interval of time; the step found again every mode_interval.
-    double next_record = t0 + setup_.record_interval, next_search = t0;
-    shear_steps_ = {std::numeric_limits<double>::infinity(), 0.0};
+  /// Shears to the displacement, recording a point every record_interval; `progress(fraction)`,
+  /// then `save(rig)` at every point (where a checkpoint may be saved). A rig loaded mid-shear
+  /// goes on from its last point.
+  template <class Progress, class Save = void (*)(const soil_shear_rig&)>
+  std::vector<soil_shear_point> shear(
+      Progress&& progress, Save&& save = [](const soil_shear_rig&) {}) {
+    const double duration = setup_.shear_displacement / setup_.shear_speed;
+    if (stage_ != stage::shearing) {
+      *shear_start_ = sim_->time();
+      // Points every record_interval of time; the step found again every mode_interval.
+      shear_ = {sim_->time(), sim_->time() + setup_.record_interval, sim_->time(), {}};
+      shear_steps_ = {std::numeric_limits<double>::infinity(), 0.0};
+      stage_ = stage::shearing;
+    }
+    const double t0 = shear_.start;
+    double& next_record = shear_.next_record;
+    double& next_search = shear_.next_search;
+    std::vector<soil_shear_point>& curve = shear_.curve;
     while (sim_->time() - t0 < duration - 0.5 * sim_->time_step()) {
       if (sim_->time() >= next_search - 0.5 * sim_->time_step()) {
         retune_step(setup_.shear_time_step_factor);
@@ -388,6 +435,7 @@ class soil_shear_rig {
       curve.push_back(p);
       check_agitation("shear");
       progress(p.time / duration);
+      save(std::as_const(*this));
     }
     sheared_mode_ = sim_->stiffest_mode(5000, 1e-7, &mode_shape_);
     return curve;
@@ -427,6 +475,21 @@ class soil_shear_rig {
   [[nodiscard]] double bulk_density() const { return solid_fraction() * setup_.soil.density; }
 
  private:
+  /// The shear's loop state (a checkpoint carries it).
+  struct shear_state {
+    double start = 0.0, next_record = 0.0, next_search = 0.0;
+    std::vector<soil_shear_point> curve;
+  };
+
+  /// The rig's own state through a checkpoint archive (the set-up is the constructor's).
+  template <class Archive>
+  void state(Archive& a) {
+    a(stage_, dt_, settled_height_, consolidated_height_, bed_stiffness_, fastest_speed_, fastest_where_);
+    a(consolidated_mode_, sheared_mode_, mode_shape_, shear_steps_, largest_step_over_critical_, mode_searches_);
+    a(mode_iterations_, consolidation_held_, *shear_start_);
+    a(shear_.start, shear_.next_record, shear_.next_search, shear_.curve);
+  }
+
   /// The step of the loaded phases from the stiffest mode as the contacts stand:
   /// critical_step_fraction of its critical step, at most the preparation's, times `factor`
   /// (the shear's step check). A step that ran above the critical one stops the run.
@@ -507,6 +570,8 @@ class soil_shear_rig {
   double largest_step_over_critical_ = 0.0;
   std::uint64_t mode_searches_ = 0, mode_iterations_ = 0;
   bool consolidation_held_ = false;
+  stage stage_ = stage::placed;
+  shear_state shear_;
 };
 
 }  // namespace tilth

@@ -26,14 +26,18 @@
 #include <cmath>
 #include <cstdint>
 #include <exception>
+#include <filesystem>
 #include <functional>
 #include <limits>
 #include <mutex>
+#include <sstream>
+#include <string>
 #include <thread>
 #include <vector>
 
 #include "tilth/bond/parallel_bonds.hpp"
 #include "tilth/contact/hertz_mindlin.hpp"
+#include "tilth/io/checkpoint.hpp"
 #include "tilth/scenario/bond_rig.hpp"
 #include "tilth/simulation.hpp"
 #include "tilth/straw/straw_segment.hpp"
@@ -68,6 +72,15 @@ struct straw_compression_setup {
   bool stop_after_yield = false;  ///< end the run once the critical load is found (the peak_drop seen)
   int samples = 600;              ///< points of the force-displacement curve
   int threads = 1;
+  /// Checkpoints (docs/checkpoints.md): with a file, the run saves its whole state there every
+  /// checkpoint_every seconds of wall time (at a curve sample) and, started again with the same
+  /// file, set-up and key, goes on from the last one, to the same bytes; the file is removed
+  /// when the run ends. A file written by another set-up is not used (the run starts afresh).
+  std::filesystem::path checkpoint_file;
+  double checkpoint_every = 60.0;  ///< s of wall time
+  /// The caller's description of the set-up (the material pairs' coefficients are not part of
+  /// the saved state): a checkpoint written under another key is not used.
+  std::string checkpoint_key;
   std::function<void(double fraction)> progress;  ///< called at every sample, if set
 
   void validate() const {
@@ -85,12 +98,18 @@ struct straw_compression_setup {
     check::non_negative("min peak", min_peak);
     check::non_negative("bond damping ratio", bond_damping_ratio);
     if (samples < 10 || samples > 1000000) throw parameter_error("samples", samples, "[10, 1e6]");
+    check::non_negative("checkpoint every", checkpoint_every);
   }
 };
 
 struct straw_compression_point {
   double displacement, force;
   std::size_t intact_bonds;
+
+  template <class Archive>
+  void checkpoint(Archive& a) {
+    a(displacement, force, intact_bonds);
+  }
 };
 
 using straw_bond_counts = std::array<std::size_t, 3>;  ///< skin_skin, skin_pulp, pulp_pulp
@@ -106,6 +125,7 @@ struct straw_compression_result {
   std::size_t skin = 0, pulp_large = 0, pulp_small = 0;
   double pulp_solid_fraction = 0.0, height = 0.0;
   std::uint64_t steps = 0;
+  std::uint64_t resumed_from_step = 0;  ///< the checkpoint's step it went on from (0: from the start)
   double time_step = 0.0, wall_time = 0.0;
   std::vector<std::string> warnings;
   particle_store initial_state, final_state;  ///< after bond formation, and at the end
@@ -260,16 +280,63 @@ inline straw_compression_result run_straw_compression(const straw_compression_se
   const double duration = s.max_displacement / s.plate_speed;
   const auto total_steps = static_cast<std::uint64_t>(std::ceil(duration / dt));
   const std::uint64_t every = std::max<std::uint64_t>(1, total_steps / static_cast<std::uint64_t>(s.samples));
+  // Checkpoints: the key covers the caller's description, the test's settings and the made
+  // specimen's whole state (geometry, masses, bonds, step), so a file of another set-up is not used.
+  std::string key;
+  if (!s.checkpoint_file.empty()) {
+    io::checkpoint_writer made;
+    sim.write_checkpoint(made);
+    std::ostringstream text;
+    text.precision(17);
+    text << s.checkpoint_key << " | state " << std::hex << io::detail::fnv1a(made.payload()) << std::dec << " | "
+         << s.plate_speed << ' ' << s.max_displacement << ' ' << s.samples << ' ' << s.stop_after_yield << ' '
+         << s.smoothing << ' ' << s.peak_drop << ' ' << s.min_peak << ' ' << s.threads;
+    key = text.str();
+    if (std::filesystem::exists(s.checkpoint_file)) {
+      try {
+        io::checkpoint_reader r(s.checkpoint_file);
+        r.section("straw compression");
+        r.expect("set-up", key);
+        std::vector<straw_compression_point> curve;
+        r(curve);
+        sim.load_checkpoint(r);
+        r.finish();
+        out.curve = std::move(curve);
+        out.resumed_from_step = sim.step_count();
+      } catch (const io::checkpoint_error& e) {
+        out.warnings.push_back(std::string("checkpoint not used, the run starts afresh: ") + e.what());
+      }
+    }
+  }
+  auto last_save = std::chrono::steady_clock::now();
+  const auto save_if_due = [&](const straw_compression_rig::simulation_type& t) {
+    if (s.checkpoint_file.empty() || !(s.checkpoint_every > 0.0)) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (std::chrono::duration<double>(now - last_save).count() < s.checkpoint_every) return;
+    io::checkpoint_writer w;
+    w.section("straw compression");
+    w(key, out.curve);
+    t.write_checkpoint(w);
+    w.save(s.checkpoint_file);
+    last_save = now;
+  };
+  // Resumed at a sample: the same batches (samples every `every` steps from step 0) as unbroken.
   sim.run(
-      total_steps,
+      total_steps - sim.step_count(),
       [&](const auto& t) {
         out.curve.push_back({s.plate_speed * t.time(), t.wall_force(top).z(), t.bonds().intact_count()});
         if (s.progress) s.progress(static_cast<double>(t.step_count()) / static_cast<double>(total_steps));
       },
       every,
-      [&](const auto&) {
-        return s.stop_after_yield && critical_load(out.curve, s.smoothing, s.peak_drop, s.min_peak).yielded;
+      [&](const auto& t) {
+        const bool stop = s.stop_after_yield && critical_load(out.curve, s.smoothing, s.peak_drop, s.min_peak).yielded;
+        if (!stop) save_if_due(t);  // after the stop test: a resumed run makes the same decision
+        return stop;
       });
+  if (!s.checkpoint_file.empty()) {
+    std::error_code ignored;
+    std::filesystem::remove(s.checkpoint_file, ignored);
+  }
   out.steps = sim.step_count();
   for (int f = 0; f < 3; ++f) out.bonds_after[static_cast<std::size_t>(f)] = sim.bonds().intact_count(f);
   const critical_point c = critical_load(out.curve, s.smoothing, s.peak_drop, s.min_peak);

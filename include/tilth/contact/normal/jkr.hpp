@@ -41,6 +41,11 @@ struct jkr {
   struct history {
     bool touched = false;  ///< lammps convention: the pair has touched since it last let go
     double root = 0.0;     ///< sqrt(a) of the pair's last evaluation (0: none), Newton's warm start
+
+    template <class Archive>
+    void checkpoint(Archive& a) {
+      a(touched, root);
+    }
   };
   enum class convention { edem, lammps };
   enum class friction_cap { repulsive, thornton };
@@ -273,7 +278,7 @@ struct jkr {
     const double touched_hertz = delta > 0.0 ? 1.0 : 0.0;
     h[0].y = cohesive ? touched_out : touched_hertz;
     normal_result n{elastic + damping, elastic, a, damping_root, friction_force > 0.0 ? friction_force : 0.0};
-    n.declined = cohesive & acting & !converged ? 1.0 : 0.0;
+    n.declined = (cohesive & acting & !converged) ? 1.0 : 0.0;
     return n;
   }
 

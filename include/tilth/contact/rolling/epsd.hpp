@@ -25,6 +25,11 @@ struct epsd {
   using role = roles::rolling;
   struct history {
     vec3 spring_torque = vec3::Zero();  ///< M_k, on i
+
+    template <class Archive>
+    void checkpoint(Archive& a) {
+      a(spring_torque);
+    }
   };
 
   TILTH_INLINE rolling_torques operator()(const contact_kinematics& k, const pair_parameters& p, const normal_result& n,

@@ -20,6 +20,11 @@ struct linear_tangential_spring {
   using role = roles::tangential;
   struct history {
     vec3 displacement = vec3::Zero();
+
+    template <class Archive>
+    void checkpoint(Archive& a) {
+      a(displacement);
+    }
   };
 
   double stiffness = 0.0;  ///< k_t, N/m (>= 0)

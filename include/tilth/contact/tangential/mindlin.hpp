@@ -28,6 +28,11 @@ struct mindlin {
   using role = roles::tangential;
   struct history {
     vec3 displacement = vec3::Zero();
+
+    template <class Archive>
+    void checkpoint(Archive& a) {
+      a(displacement);
+    }
   };
   enum class rotation { project, project_and_rescale };
   enum class coulomb_load { elastic_normal, total_normal_positive, total_normal_magnitude };

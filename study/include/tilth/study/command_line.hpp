@@ -6,8 +6,10 @@
 #include <CLI/CLI.hpp>
 #include <csignal>
 #include <cstddef>
+#include <initializer_list>
 #include <iostream>
 #include <string>
+#include <string_view>
 
 #include "tilth/study/gnuplot.hpp"
 
@@ -37,6 +39,24 @@ inline void add_plot_options(CLI::App& app) {
   app.add_flag_callback(
       "--keep-plot-scripts", [] { keep_plot_scripts() = true; },
       "keep each PNG's gnuplot script beside it (<png>.gp, its data inlined) to re-run or edit");
+}
+
+/// The options given on the command line, as "--name=value ..." in the order of their
+/// declaration, leaving out `ignored` (those that do not change the result: where it goes,
+/// progress, checkpoint timing). Two runs with one key ran with the same options.
+inline std::string options_key(const CLI::App& app, std::initializer_list<std::string_view> ignored) {
+  std::string key;
+  for (const CLI::Option* option : app.get_options()) {
+    if (option->count() == 0) continue;
+    const std::string name = option->get_name();
+    bool skip = false;
+    for (const std::string_view i : ignored) skip = skip || name == i;
+    if (skip) continue;
+    key += name;
+    for (const std::string& value : option->results()) key += "=" + value;
+    key += ' ';
+  }
+  return key;
 }
 
 /// Parses the command line. Returns -1 to go on, else the status to exit with: 0 after --help,
