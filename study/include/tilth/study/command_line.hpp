@@ -59,6 +59,14 @@ inline std::string options_key(const CLI::App& app, std::initializer_list<std::s
   return key;
 }
 
+/// Set by the command-line fuzz harness (fuzz/fuzz_command_line.cpp): parse_command_line then
+/// ends the program after a successful parse (status 0), so the programs' own option sets are
+/// fuzzed without running a simulation. Never set by the programs.
+inline bool& stop_after_parsing() {
+  static bool stop = false;
+  return stop;
+}
+
 /// Parses the command line. Returns -1 to go on, else the status to exit with: 0 after --help,
 /// 2 after bad input (CLI11's message, naming the option and its value, on one line of stderr).
 inline int parse_command_line(CLI::App& app, int argc, char** argv) {
@@ -77,7 +85,7 @@ inline int parse_command_line(CLI::App& app, int argc, char** argv) {
     std::cerr << name.substr(name.find_last_of('/') + 1) << ": " << e.what() << " (see --help)\n";
     return 2;
   }
-  return -1;
+  return stop_after_parsing() ? 0 : -1;
 }
 
 }  // namespace tilth::study
