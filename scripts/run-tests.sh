@@ -5,14 +5,18 @@
 #   ctest --test-dir build/release -L long
 # With --sanitize (or TILTH_SANITIZE=1) the library tests run again under AddressSanitizer +
 # UndefinedBehaviorSanitizer (the "sanitize" preset: about 12 min more on 2 cores, most of it
-# compiling).
+# compiling). With --tsan the threaded library tests run under ThreadSanitizer (the "tsan"
+# preset: clang and its OpenMP runtime, whose archer tool tells TSan about OpenMP's
+# synchronisation; installs clang and libomp-dev if missing; about 3 min more).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 sanitize="${TILTH_SANITIZE:-0}"
+tsan=0
 for arg in "$@"; do
   case "$arg" in
     --sanitize) sanitize=1 ;;
-    *) echo "run-tests.sh: unknown option '$arg' (valid: --sanitize)" >&2; exit 2 ;;
+    --tsan) tsan=1 ;;
+    *) echo "run-tests.sh: unknown option '$arg' (valid: --sanitize, --tsan)" >&2; exit 2 ;;
   esac
 done
 # Each phase's wall time, printed at the end (the build's budget is a CI figure).
@@ -29,5 +33,10 @@ timed tests ctest --preset release -j "$(nproc)"
 if [ "$sanitize" = 1 ]; then
   timed sanitize-build ./scripts/build.sh sanitize
   timed sanitize-tests ctest --preset sanitize -j "$(nproc)"
+fi
+if [ "$tsan" = 1 ]; then
+  timed tsan-setup ./scripts/setup-debian.sh clang libomp-dev
+  timed tsan-build ./scripts/build.sh tsan tilth-tests
+  timed tsan-tests ctest --preset tsan -j "$(nproc)"
 fi
 echo "run-tests.sh:${phases%,} (total $SECONDS s)"

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# Installs the Debian 12 packages tilth needs, if any are missing (apt-get, as root).
+# Installs the Debian 12 packages tilth needs, if any are missing (apt-get, as root). Packages
+# named as arguments are wanted too (run-tests.sh --tsan: clang and its OpenMP runtime).
 set -euo pipefail
-packages=(cmake g++ make libeigen3-dev libboost-dev doctest-dev libcli11-dev nlohmann-json3-dev gnuplot-nox)
+packages=(cmake g++ make libeigen3-dev libboost-dev doctest-dev libcli11-dev nlohmann-json3-dev gnuplot-nox "$@")
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

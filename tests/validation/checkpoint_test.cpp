@@ -199,7 +199,7 @@ TEST_SUITE("validation") {
     CHECK(fresh.surface_mesh(0)->vertices()[0] == whole.surface_mesh(0)->vertices()[0]);
   }
 
-  TEST_CASE("checkpoint: the bonded straw under compression restarts bit for bit") {
+  TEST_CASE("checkpoint: the bonded straw under compression on two threads restarts bit for bit") {
     const auto setup = short_straw();
     auto whole = tilth::make_straw_compression(setup), first_half = tilth::make_straw_compression(setup),
          fresh = tilth::make_straw_compression(setup);

@@ -327,6 +327,37 @@ TEST_SUITE("validation") {
 }  // TEST_SUITE
 
 TEST_SUITE("validation") {
+  TEST_CASE("JKR with zero surface energy in motion: no pull on the approach, Hertz's restitution after") {
+    // gamma = 0 started where the behaviour happens: a sphere moving onto a plate. On the approach
+    // nothing may pull it (its speed stays the launch speed to the last bit until it touches), and
+    // it must leave at the restitution Hertz-Mindlin's dashpot is made for (e = 0.9, within 1 %).
+    const double radius = 1e-3, speed = 0.1, restitution = 0.9;
+    tilth::material_table materials;
+    const auto grain = materials.add(tilth::material::from_youngs_modulus("grain", 2500.0, 1e7, 0.3));
+    const auto plate = materials.add(tilth::material::rigid_wall("plate"));
+    materials.set_default_interaction(restitution, 0.0, 0.0);
+    materials.set_default_cohesion(0.0);
+    tilth::simulation_settings settings;
+    settings.time_step = 1e-7;
+    settings.gravity = tilth::vec3::Zero();
+    using law_type = tilth::contact_model<tilth::jkr, tilth::mindlin>;
+    tilth::simulation<law_type, tilth::no_bonds, tilth::velocity_verlet, tilth::brute_force> sim(materials, settings);
+    sim.add_sphere({tilth::vec3(0, 0, 1.1 * radius), radius, grain, tilth::vec3(0, 0, -speed)});
+    sim.add_wall(tilth::plane::through(tilth::vec3::Zero(), tilth::vec3::UnitZ(), plate));
+    bool touched = false, approach_exact = true;
+    sim.run(40000, [&](const auto& s) {
+      const auto& p = s.particles();
+      const bool touching = p.position[0].z() < radius;
+      touched = touched || touching;
+      if (!touched) approach_exact = approach_exact && p.velocity[0].z() == -speed;
+    });
+    REQUIRE(touched);
+    CHECK(approach_exact);
+    const double after = sim.particles().velocity[0].z();
+    REQUIRE(sim.particles().position[0].z() > radius);  // it left the plate
+    CHECK(after / speed == tilth_test::approx(restitution).epsilon(0.01));
+  }
+
   TEST_CASE("JKR time step: the capture speed bounds the snap-in speed and shortens the stable step") {
     const double radius = 1e-3, density = 2500.0, youngs = 1e7, poisson = 0.3;
     for (double gamma : {0.0, 0.05}) {
@@ -351,7 +382,7 @@ TEST_SUITE("validation") {
       sim.run(20000, [&](const auto& s) { fastest = std::max(fastest, s.particles().velocity[0].norm()); });
       const double mass = density * 4.0 / 3.0 * pi * radius * radius * radius;
       if (gamma == 0.0) {
-        CHECK(fastest == 0.0);
+        CHECK(fastest == 0.0);  // no reach: nothing pulls it in (the approach below shows it moving)
         CHECK(std::isinf(tilth::jkr{}.capture_speed(pp, radius, mass)) == false);
       } else {
         const double bound = law.capture_speed(pp, radius, mass);

@@ -54,16 +54,29 @@ TEST_SUITE("validation") {
     CHECK(measured == tilth_test::approx(expected).epsilon(0.01));
   }
 
-  TEST_CASE("a sphere at rest on a level plane stays at rest") {
+  TEST_CASE("explicit type A: a rolling sphere stops, then chatters within one step's torque impulse") {
+    // Started rolling (where the torque acts), not at rest (where it is zero by construction).
+    // It stops after v0 / a, a = (5/7) mu_r g. After that the explicit torque mu_r m g R flips
+    // with the spin every step or few (EDEM's form): the spin can never exceed one step's
+    // impulse over the sphere's inertia, mu_r m g R dt / (2/5 m R^2) = 2.5 mu_r g dt / R, and
+    // the chatter averages out (the centre stays within 1e-4 R). The limiter stops the flips.
     const rolling_case c;
+    const double v0 = 0.1, a = 5.0 / 7.0 * c.rolling_friction * 9.81, dt = 1e-6;
+    const double impulse_spin = 2.5 * c.rolling_friction * 9.81 * dt / c.radius;
     for (bool limiter : {false, true}) {
-      auto sim = make_sim(c, 0.0, limiter);
-      const double z0 = sim.particles().position[0].z();
-      sim.run(100000);
-      const auto& p = sim.particles();
-      CHECK(p.velocity[0].head<2>().norm() == 0.0);
-      CHECK(p.angular_velocity[0].norm() == 0.0);
-      CHECK(std::abs(p.position[0].z() - z0) < 1e-3 * c.radius);
+      CAPTURE(limiter);
+      auto sim = make_sim(c, v0, limiter);
+      sim.run(static_cast<std::uint64_t>(1.1 * v0 / a / dt));  // past the stop
+      const double x_stop = sim.particles().position[0].x();
+      CHECK(x_stop == tilth_test::approx(v0 * v0 / (2 * a)).epsilon(0.02));
+      double largest_spin = 0.0;
+      sim.run(50000,
+              [&](const auto& s) { largest_spin = std::max(largest_spin, s.particles().angular_velocity[0].norm()); });
+      MESSAGE("after the stop: largest spin " << largest_spin << " rad/s, bound " << impulse_spin << " rad/s, creep "
+                                              << sim.particles().position[0].x() - x_stop << " m");
+      CHECK(largest_spin <= impulse_spin * (1.0 + 1e-9));
+      if (limiter) CHECK(largest_spin < 1e-3 * impulse_spin);  // no flips: at rest to rounding
+      CHECK(std::abs(sim.particles().position[0].x() - x_stop) < 1e-4 * c.radius);
     }
   }
 
