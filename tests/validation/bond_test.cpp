@@ -1,10 +1,12 @@
 // Parallel bonds (docs/physics.md §4.4): tension, shear, twist and bending each break at the
 // analytic displacement or angle within 1 %; a rigidly turning pair carries its bond forces
 // along unchanged; the axial vibration frequency is sqrt(S_n A / m*) within 1 %; a bonded
-// chain deflects under its weight like an Euler-Bernoulli cantilever within 10 %; the time
+// chain deflects under its weight as the rigid-link model predicts within 0.2 %; the time
 // step is checked against the stiffest bond; bad parameters are refused; the threaded update
 // gives the same bytes on any thread count.
 #include <doctest/doctest.h>
+
+#include <vector>
 
 #include <Eigen/Geometry>
 #include <cmath>
@@ -213,9 +215,16 @@ TEST_SUITE("validation") {
     CHECK(sim.stable_time_step() <= sim.bonds().shortest_period() / 10.0);
   }
 
-  TEST_CASE("a bonded chain under its weight deflects like an Euler-Bernoulli cantilever within 10 %") {
-    // Equivalent section of a chain with bond spacing L0: E I = S_n (pi R_B^4 / 4) L0 (the bond's
-    // rotational stiffness per unit length); shear G A = S_t pi R_B^2 L0 adds < 0.1 % here.
+  TEST_CASE("a bonded chain under its weight deflects as the rigid-link model predicts, within 0.2 %") {
+    // The discrete model of the chain: rigid spheres joined at the contact points (midway) by a
+    // bending spring S_n I_B (I_B = pi R_B^4 / 4) and a shear spring S_t pi R_B^2. Joint k turns
+    // by M_k / (S_n I_B) and slides by V_k / (S_t A) under the weight beyond it; the tip moves by
+    // the sum of each turn times its distance to the tip plus each slide. Its continuum limit is
+    // Euler-Bernoulli with E I = S_n I_B L0 (within 0.07 % here, the shear slides' share).
+    // Released straight, the chain oscillates about its rest shape with the fundamental mode
+    // barely damped by the bond dashpots (tuned to the bonds' own periods); the rest deflection
+    // is read from one max, the min after it and the max after that, (M1 + 2 m + M2) / 4, which
+    // cancels the slow decay to first order, once the higher modes have died out.
     const double r = 1e-3, density = 1000.0, spacing = 2.0 * r;
     const int spheres = 21;
     for (unsigned sort : {0u, 1u}) {
@@ -244,31 +253,47 @@ TEST_SUITE("validation") {
       p.inverse_mass[root] = 0.0;  // clamped: no translation, no rotation
       p.inverse_moment_of_inertia[root] = 0.0;
       const double tip_id = 0;
-      double sum = 0.0;
-      int samples = 0;
-      const std::uint64_t steps = 200000;
+      std::vector<double> tip;  // z every 100 steps from 0.6 s (the higher modes gone) to 0.8 s
+      const std::uint64_t steps = 400000;
       sim.run(
           steps,
           [&](const auto& s) {
-            if (s.step_count() < steps / 2) return;
+            if (s.step_count() <= 3 * steps / 4) return;
             for (std::size_t i = 0; i < s.particles().size(); ++i)
-              if (s.particles().id[i] == tip_id) sum += s.particles().position[i].z();
-            ++samples;
+              if (s.particles().id[i] == tip_id) tip.push_back(s.particles().position[i].z());
           },
           100);
       REQUIRE(sim.bonds().intact_count() == static_cast<std::size_t>(spheres - 1));
-      const double deflection = -sum / samples;
-      // Point loads m g at x_k = k L0 (k = 1..N-1) from the clamp: tip deflection sum P x^2 (3L - x) / (6 E I).
-      const double m = density * 4.0 / 3.0 * pi * r * r * r;
-      const double ei = f.normal_stiffness_per_area * pi * std::pow(r, 4) / 4.0 * spacing;
-      const double length = (spheres - 1) * spacing;
-      double expected = 0.0;
-      for (int k = 1; k < spheres; ++k) {
-        const double x = k * spacing;
-        expected += m * 9.81 * x * x * (3 * length - x) / (6 * ei);
+      std::vector<std::size_t> maxima, minima;
+      for (std::size_t i = 1; i + 1 < tip.size(); ++i) {
+        if (tip[i] > tip[i - 1] && tip[i] >= tip[i + 1]) maxima.push_back(i);
+        if (tip[i] < tip[i - 1] && tip[i] <= tip[i + 1]) minima.push_back(i);
       }
-      MESSAGE("cantilever tip deflection " << deflection << " m, Euler-Bernoulli " << expected << " m");
-      CHECK(deflection == tilth_test::approx(expected).epsilon(0.10));
+      REQUIRE(maxima.size() >= 2);
+      std::size_t low = 0;
+      while (low < minima.size() && minima[low] < maxima[0]) ++low;
+      REQUIRE(low < minima.size());
+      REQUIRE(minima[low] < maxima[1]);
+      const double deflection = -(tip[maxima[0]] + 2.0 * tip[minima[low]] + tip[maxima[1]]) / 4.0;
+      const double m = density * 4.0 / 3.0 * pi * r * r * r, weight = m * 9.81;
+      const double bending = f.normal_stiffness_per_area * pi * std::pow(r, 4) / 4.0;  // S_n I_B, N m / rad
+      const double shear = f.shear_stiffness_per_area * pi * r * r;                    // S_t A, N / m
+      const double length = (spheres - 1) * spacing;
+      double rigid_link = 0.0, euler_bernoulli = 0.0;
+      for (int k = 0; k + 1 < spheres; ++k) {  // joint k between spheres k and k + 1 from the clamp
+        const double joint = (k + 0.5) * spacing;
+        double moment = 0.0;
+        for (int i = k + 1; i < spheres; ++i) moment += weight * (i * spacing - joint);
+        rigid_link += moment / bending * (length - joint) + weight * (spheres - 1 - k) / shear;
+      }
+      for (int k = 1; k < spheres; ++k) {  // point loads at x_k: sum P x^2 (3 L - x) / (6 E I)
+        const double x = k * spacing;
+        euler_bernoulli += weight * x * x * (3 * length - x) / (6 * bending * spacing);
+      }
+      MESSAGE("cantilever tip deflection " << deflection << " m; rigid-link model " << rigid_link
+                                           << " m; Euler-Bernoulli " << euler_bernoulli << " m");
+      CHECK(deflection == tilth_test::approx(rigid_link).epsilon(0.002));
+      CHECK(deflection == tilth_test::approx(euler_bernoulli).epsilon(0.002));
     }
   }
 

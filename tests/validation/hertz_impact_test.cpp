@@ -132,6 +132,27 @@ TEST_SUITE("validation") {
     }
   }
 
+  TEST_CASE("restitution at production steps: 50 and 20 steps per contact keep e within (pi / n)(1 - e)") {
+    // The 1e-3 case above runs 1000 steps per contact; production runs take 20-50. The dashpot's
+    // impulse is where the step errs: the contact starts and ends between steps and the damping
+    // force is evaluated with the half-step velocity, errors of order dt / t_c ~ pi / n of the
+    // dissipated impulse, whose share of the rebound is (1 - e). So the bias of e is bounded by
+    // (pi / n)(1 - e): 0.13 (1 - e) at 20 steps, 0.063 (1 - e) at 50 (first order: measured, the
+    // bias falls about 2x from 20 to 50 steps, not 6x). docs/validation.md records the biases.
+    for (double e : {0.2, 0.5, 0.9}) {
+      for (int steps : {50, 20}) {
+        impact_setup s = soft_grain();
+        s.restitution = e;
+        s.time_step = theory(s).duration / steps;
+        const tilth::impact_result r = tilth::run_impact(s);
+        const double bias = r.normal_restitution - e, bound = std::numbers::pi / steps * (1.0 - e);
+        MESSAGE("e " << e << ", " << steps << " steps per contact: measured " << r.normal_restitution << ", bias "
+                     << bias << " (bound " << bound << ")");
+        CHECK(std::abs(bias) <= bound);
+      }
+    }
+  }
+
   TEST_CASE("oblique sliding impact: tangential restitution and rebound spin within 1 % of rigid-body theory") {
     // Gross sliding throughout needs tan(theta) > 3.5 mu (1 + e); all cases below are beyond it.
     constexpr double tolerance = 0.01;
