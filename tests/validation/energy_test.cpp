@@ -1,5 +1,6 @@
 // An elastic (e = 1), frictionless gas of spheres in a closed box conserves energy
-// (kinetic + Hertz elastic (8/15) E* sqrt(R*) delta^{5/2}).
+// (kinetic + Hertz elastic (8/15) E* sqrt(R*) delta^{5/2}); with restitution, friction and
+// rolling friction it never gains energy between collisions.
 #include <doctest/doctest.h>
 
 #include <cmath>
@@ -72,6 +73,58 @@ TEST_SUITE("validation") {
     MESSAGE("collisions ~ " << collisions << ", worst relative energy error " << worst);
     CHECK(collisions > 10000);
     CHECK(worst < 1e-3);
+  }
+
+  TEST_CASE("with restitution, friction and rolling friction a gas never gains energy between collisions") {
+    // Dissipation must only take: at every moment no sphere touches anything (free flight, the
+    // kinetic energy is all there is), the energy must not exceed the last such moment's. The
+    // spheres are launched spinning so the tangential springs and rolling friction work from the
+    // first contact. A tangential spring that returned more than it stored (a history rotation
+    // or a Coulomb cap gone wrong) would show as a gain.
+    tilth::material_table materials;
+    const auto m = materials.add(tilth::material::from_youngs_modulus("grain", 2500, 1e7, 0.3));
+    materials.set_default_interaction(0.7, 0.5, 0.1);
+    const double radius = 1e-3, edge = 0.012, speed = 0.5;
+    const double mass = 2500 * 4.0 / 3.0 * M_PI * std::pow(radius, 3);
+    const double contact_time = tilth::hertz_contact_time(0.5 * mass, 0.5 * radius, 1e7 / (2 * 0.91), 2 * speed);
+    tilth::simulation_settings settings;
+    settings.time_step = contact_time / 50.0;
+    settings.gravity = tilth::vec3::Zero();
+    settings.domain_lower = tilth::vec3::Constant(-0.001);
+    settings.domain_upper = tilth::vec3::Constant(edge + 0.001);
+    tilth::simulation<tilth::hertz_mindlin> sim(materials, settings, {}, tilth::verlet_list<>(0.2 * radius));
+    for (const auto& w : tilth::box_walls(tilth::vec3::Zero(), tilth::vec3::Constant(edge), m)) sim.add_wall(w);
+    tilth::random_stream random(11);
+    for (int z = 0; z < 3; ++z)
+      for (int y = 0; y < 3; ++y)
+        for (int x = 0; x < 3; ++x) {
+          const tilth::vec3 v(random.uniform(-1, 1), random.uniform(-1, 1), random.uniform(-1, 1));
+          const tilth::vec3 w(random.uniform(-1, 1), random.uniform(-1, 1), random.uniform(-1, 1));
+          sim.add_sphere({tilth::vec3(x + 0.5, y + 0.5, z + 0.5) * (edge / 3), radius, m, speed * v.normalized(),
+                          (speed / radius) * w.normalized()});
+        }
+    const double e0 = sim.kinetic_energy();
+    double last_free = e0, worst_gain = 0.0;
+    std::size_t free_moments = 0, contact_samples = 0;
+    sim.run(
+        100000,
+        [&](const auto& s) {
+          if (s.contact_count() + s.wall_contact_count() > 0) {
+            ++contact_samples;
+            return;
+          }
+          const double e = s.kinetic_energy();
+          worst_gain = std::max(worst_gain, (e - last_free) / e0);
+          last_free = e;
+          ++free_moments;
+        },
+        5);
+    MESSAGE("free moments " << free_moments << ", samples in contact " << contact_samples << ", energy left "
+                            << last_free / e0 << ", largest gain " << worst_gain << " of the start");
+    CHECK(free_moments > 100);
+    CHECK(contact_samples > 1000);  // many collisions between them
+    CHECK(last_free < 0.5 * e0);    // dissipative indeed
+    CHECK(worst_gain <= 1e-12);
   }
 
 }  // TEST_SUITE
