@@ -1,7 +1,10 @@
 // Time step refusal and divergence diagnosis.
 #include <doctest/doctest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <limits>
+#include <numbers>
 #include <string>
 
 #include "approx.hpp"
@@ -38,6 +41,33 @@ TEST_SUITE("validation") {
     CHECK(tilth::rayleigh_time_step(2e-3, 2600, 1e6, 0.3) == tilth_test::approx(3.46e-4).epsilon(0.005));
     CHECK(tilth::rayleigh_time_step(2e-3, 2600, 1e7, 0.3) == tilth_test::approx(1.09e-4).epsilon(0.005));
     CHECK(tilth::rayleigh_time_step(5e-3, 250, 1e8, 0.4) == tilth_test::approx(2.64e-5).epsilon(0.005));
+  }
+
+  TEST_CASE("Rayleigh time step: the fit against the Rayleigh wave speed of elasticity theory, within 0.5 %") {
+    // T_R = pi R / c_R: the time a Rayleigh wave takes over half the sphere. c_R = xi c_s, c_s =
+    // sqrt(G / rho), where x = xi^2 is the root in (0, 1) of Rayleigh's equation
+    //   x^3 - 8 x^2 + (24 - 16 k) x - 16 (1 - k) = 0,  k = c_s^2 / c_p^2 = (1 - 2 nu) / (2 (1 - nu))
+    // (Rayleigh 1885; Achenbach, Wave Propagation in Elastic Solids, 1973, §5.11), solved here by
+    // bisection and checked against the published xi = 0.9194 at nu = 0.25. The engine's
+    // 0.1631 nu + 0.8766 is a linear fit of xi (EDEM, LIGGGHTS): within 0.5 % of it for every nu.
+    const auto xi = [](double nu) {
+      const double k = (1.0 - 2.0 * nu) / (2.0 * (1.0 - nu));
+      const auto f = [k](double x) { return ((x - 8.0) * x + (24.0 - 16.0 * k)) * x - 16.0 * (1.0 - k); };
+      double lo = 1e-6, hi = 1.0;  // f(lo) < 0 < f(1) = 1
+      for (int it = 0; it < 200; ++it) (f(0.5 * (lo + hi)) < 0.0 ? lo : hi) = 0.5 * (lo + hi);
+      return std::sqrt(0.5 * (lo + hi));
+    };
+    CHECK(xi(0.25) == tilth_test::approx(0.9194).epsilon(1e-4));
+    const double radius = 2e-3, density = 2600.0, shear = 1e7;
+    double worst = 0.0;
+    for (double nu : {0.0, 0.1, 0.2, 0.25, 0.3, 0.35, 0.4, 0.45, 0.49}) {
+      const double exact = std::numbers::pi * radius / (xi(nu) * std::sqrt(shear / density));
+      const double fitted = tilth::rayleigh_time_step(radius, density, shear, nu);
+      worst = std::max(worst, std::abs(fitted / exact - 1.0));
+      CAPTURE(nu);
+      CHECK(fitted == tilth_test::approx(exact).epsilon(0.005));
+    }
+    MESSAGE("largest difference of the fitted Rayleigh step from elasticity theory: " << worst);
   }
 
   TEST_CASE("a time step above the stable limit is refused, naming the parameter and a stable value") {
