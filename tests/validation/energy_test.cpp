@@ -4,6 +4,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <cstdint>
 
 #include "tilth/contact/hertz_mindlin.hpp"
 #include "tilth/core/random_stream.hpp"
@@ -35,30 +36,41 @@ double hertz_potential(const Sim& sim) {
   return u;
 }
 
+/// A gas of n^3 spheres (1 mm, 2500 kg/m^3, E 1e7) in a 12 mm box at 0.5 m/s in random
+/// directions (and, with `spin`, random spins of 0.5 m/s / R), 50 steps per Hertz contact.
+tilth::simulation<tilth::hertz_mindlin> gas_box(double restitution, double friction, double rolling_friction, int n,
+                                                std::uint64_t seed, bool spin) {
+  tilth::material_table materials;
+  const auto m = materials.add(tilth::material::from_youngs_modulus("grain", 2500, 1e7, 0.3));
+  materials.set_default_interaction(restitution, friction, rolling_friction);
+  const double radius = 1e-3, edge = 0.012, speed = 0.5;
+  const double mass = 2500 * 4.0 / 3.0 * M_PI * std::pow(radius, 3);
+  const double contact_time = tilth::hertz_contact_time(0.5 * mass, 0.5 * radius, 1e7 / (2 * 0.91), 2 * speed);
+  tilth::simulation_settings settings;
+  settings.time_step = contact_time / 50.0;
+  settings.gravity = tilth::vec3::Zero();
+  settings.domain_lower = tilth::vec3::Constant(-0.001);
+  settings.domain_upper = tilth::vec3::Constant(edge + 0.001);
+  tilth::simulation<tilth::hertz_mindlin> sim(materials, settings, {}, tilth::verlet_list<>(0.2 * radius));
+  for (const auto& w : tilth::box_walls(tilth::vec3::Zero(), tilth::vec3::Constant(edge), m)) sim.add_wall(w);
+  tilth::random_stream random(seed);
+  for (int z = 0; z < n; ++z)
+    for (int y = 0; y < n; ++y)
+      for (int x = 0; x < n; ++x) {
+        const tilth::vec3 v(random.uniform(-1, 1), random.uniform(-1, 1), random.uniform(-1, 1));
+        tilth::vec3 w = tilth::vec3::Zero();
+        if (spin) w = tilth::vec3(random.uniform(-1, 1), random.uniform(-1, 1), random.uniform(-1, 1)).normalized();
+        sim.add_sphere({tilth::vec3(x + 0.5, y + 0.5, z + 0.5) * (edge / n), radius, m, speed * v.normalized(),
+                        (speed / radius) * w});
+      }
+  return sim;
+}
+
 }  // namespace
 
 TEST_SUITE("validation") {
   TEST_CASE("an elastic frictionless gas in a box conserves energy within 0.1 % over more than 10000 collisions") {
-    tilth::material_table materials;
-    const auto m = materials.add(tilth::material::from_youngs_modulus("grain", 2500, 1e7, 0.3));
-    materials.set_default_interaction(1.0, 0.0, 0.0);
-    const double radius = 1e-3, edge = 0.012, speed = 0.5;
-    const double mass = 2500 * 4.0 / 3.0 * M_PI * std::pow(radius, 3);
-    const double contact_time = tilth::hertz_contact_time(0.5 * mass, 0.5 * radius, 1e7 / (2 * 0.91), 2 * speed);
-    tilth::simulation_settings settings;
-    settings.time_step = contact_time / 50.0;
-    settings.gravity = tilth::vec3::Zero();
-    settings.domain_lower = tilth::vec3::Constant(-0.001);
-    settings.domain_upper = tilth::vec3::Constant(edge + 0.001);
-    tilth::simulation<tilth::hertz_mindlin> sim(materials, settings, {}, tilth::verlet_list<>(0.2 * radius));
-    for (const auto& w : tilth::box_walls(tilth::vec3::Zero(), tilth::vec3::Constant(edge), m)) sim.add_wall(w);
-    tilth::random_stream random(7);
-    for (int z = 0; z < 4; ++z)
-      for (int y = 0; y < 4; ++y)
-        for (int x = 0; x < 4; ++x) {
-          tilth::vec3 v(random.uniform(-1, 1), random.uniform(-1, 1), random.uniform(-1, 1));
-          sim.add_sphere({tilth::vec3(x + 0.5, y + 0.5, z + 0.5) * (edge / 4), radius, m, speed * v.normalized()});
-        }
+    auto sim = gas_box(1.0, 0.0, 0.0, 4, 7, false);
     const double e0 = sim.kinetic_energy() + hertz_potential(sim);
     double worst = 0.0;
     std::size_t contact_steps = 0;
@@ -81,28 +93,7 @@ TEST_SUITE("validation") {
     // spheres are launched spinning so the tangential springs and rolling friction work from the
     // first contact. A tangential spring that returned more than it stored (a history rotation
     // or a Coulomb cap gone wrong) would show as a gain.
-    tilth::material_table materials;
-    const auto m = materials.add(tilth::material::from_youngs_modulus("grain", 2500, 1e7, 0.3));
-    materials.set_default_interaction(0.7, 0.5, 0.1);
-    const double radius = 1e-3, edge = 0.012, speed = 0.5;
-    const double mass = 2500 * 4.0 / 3.0 * M_PI * std::pow(radius, 3);
-    const double contact_time = tilth::hertz_contact_time(0.5 * mass, 0.5 * radius, 1e7 / (2 * 0.91), 2 * speed);
-    tilth::simulation_settings settings;
-    settings.time_step = contact_time / 50.0;
-    settings.gravity = tilth::vec3::Zero();
-    settings.domain_lower = tilth::vec3::Constant(-0.001);
-    settings.domain_upper = tilth::vec3::Constant(edge + 0.001);
-    tilth::simulation<tilth::hertz_mindlin> sim(materials, settings, {}, tilth::verlet_list<>(0.2 * radius));
-    for (const auto& w : tilth::box_walls(tilth::vec3::Zero(), tilth::vec3::Constant(edge), m)) sim.add_wall(w);
-    tilth::random_stream random(11);
-    for (int z = 0; z < 3; ++z)
-      for (int y = 0; y < 3; ++y)
-        for (int x = 0; x < 3; ++x) {
-          const tilth::vec3 v(random.uniform(-1, 1), random.uniform(-1, 1), random.uniform(-1, 1));
-          const tilth::vec3 w(random.uniform(-1, 1), random.uniform(-1, 1), random.uniform(-1, 1));
-          sim.add_sphere({tilth::vec3(x + 0.5, y + 0.5, z + 0.5) * (edge / 3), radius, m, speed * v.normalized(),
-                          (speed / radius) * w.normalized()});
-        }
+    auto sim = gas_box(0.7, 0.5, 0.1, 3, 11, true);
     const double e0 = sim.kinetic_energy();
     double last_free = e0, worst_gain = 0.0;
     std::size_t free_moments = 0, contact_samples = 0;
