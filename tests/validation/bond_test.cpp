@@ -1,7 +1,7 @@
 // Parallel bonds (docs/physics.md §4.4): tension, shear, twist and bending each break at the
 // analytic displacement or angle within 1 %; a rigidly turning pair carries its bond forces
 // along unchanged; the axial vibration frequency is sqrt(S_n A / m*) within 1 %; a bonded
-// chain deflects under its weight as the rigid-link model predicts within 0.2 %; the time
+// chain deflects under its weight as the rigid-link model predicts within 0.03 %; the time
 // step is checked against the stiffest bond; bad parameters are refused; the threaded update
 // gives the same bytes on any thread count.
 #include <doctest/doctest.h>
@@ -215,7 +215,7 @@ TEST_SUITE("validation") {
     CHECK(sim.stable_time_step() <= sim.bonds().shortest_period() / 10.0);
   }
 
-  TEST_CASE("a bonded chain under its weight deflects as the rigid-link model predicts, within 0.2 %") {
+  TEST_CASE("a bonded chain under its weight deflects as the rigid-link model predicts, within 0.03 %") {
     // The discrete model of the chain: rigid spheres joined at the contact points (midway) by a
     // bending spring S_n I_B (I_B = pi R_B^4 / 4) and a shear spring S_t pi R_B^2. Joint k turns
     // by M_k / (S_n I_B) and slides by V_k / (S_t A) under the weight beyond it; the tip moves by
@@ -224,7 +224,8 @@ TEST_SUITE("validation") {
     // Released straight, the chain oscillates about its rest shape with the fundamental mode
     // barely damped by the bond dashpots (tuned to the bonds' own periods); the rest deflection
     // is read from one max, the min after it and the max after that, (M1 + 2 m + M2) / 4, which
-    // cancels the slow decay to first order, once the higher modes have died out.
+    // cancels the slow decay to first order, once the higher modes have died out (by 1.8 s: read
+    // at 0.6-0.8 s they still shifted it by 0.08 %).
     const double r = 1e-3, density = 1000.0, spacing = 2.0 * r;
     const int spheres = 21;
     for (unsigned sort : {0u, 1u}) {
@@ -253,12 +254,12 @@ TEST_SUITE("validation") {
       p.inverse_mass[root] = 0.0;  // clamped: no translation, no rotation
       p.inverse_moment_of_inertia[root] = 0.0;
       const double tip_id = 0;
-      std::vector<double> tip;  // z every 100 steps from 0.6 s (the higher modes gone) to 0.8 s
-      const std::uint64_t steps = 400000;
+      std::vector<double> tip;  // z every 100 steps from 1.8 s (the higher modes gone) to 2 s
+      const std::uint64_t steps = 1000000;
       sim.run(
           steps,
           [&](const auto& s) {
-            if (s.step_count() <= 3 * steps / 4) return;
+            if (s.step_count() <= 9 * steps / 10) return;
             for (std::size_t i = 0; i < s.particles().size(); ++i)
               if (s.particles().id[i] == tip_id) tip.push_back(s.particles().position[i].z());
           },
@@ -292,7 +293,7 @@ TEST_SUITE("validation") {
       }
       MESSAGE("cantilever tip deflection " << deflection << " m; rigid-link model " << rigid_link
                                            << " m; Euler-Bernoulli " << euler_bernoulli << " m");
-      CHECK(deflection == tilth_test::approx(rigid_link).epsilon(0.002));
+      CHECK(deflection == tilth_test::approx(rigid_link).epsilon(0.0003));
       CHECK(deflection == tilth_test::approx(euler_bernoulli).epsilon(0.002));
     }
   }
