@@ -358,6 +358,63 @@ TEST_SUITE("validation") {
     CHECK(after / speed == tilth_test::approx(restitution).epsilon(0.01));
   }
 
+  TEST_CASE("JKR hysteresis: an impact loses the loop's area, zero in EDEM's form, the tail in LAMMPS'") {
+    // Without damping (e = 1) the force depends on the overlap alone, so what an impact loses is
+    // the area of the loop it runs. EDEM's form takes the same curve in and out (attraction from
+    // the release gap on the approach too): no loss. LAMMPS' form meets no force until touching
+    // and lets go at the force minimum, so it loses the work of the attraction between there and
+    // delta = 0 on the way out: W = int_{a_po}^{a_0} -F(a) delta'(a) da on the JKR curve, with
+    // a_0^3 = 4 pi gamma R*^2 / E* (delta = 0) and a_po^3 = (9/4) pi gamma R*^2 / E* (the force
+    // minimum) - integrated here by Simpson's rule, apart from the law's root finding. Both within
+    // 1 % of W (of the loss, for LAMMPS; of W itself, for EDEM's zero).
+    const double radius = 1e-3, density = 2500.0, youngs = 1e7, poisson = 0.3, gamma = 0.05, speed = 0.01;
+    const double e_star = youngs / (1.0 - poisson * poisson), r_star = radius;
+    const double force_scale = std::sqrt(pi * gamma * e_star);
+    const auto force = [&](double a) {
+      return 4.0 * e_star / (3.0 * r_star) * a * a * a - 4.0 * force_scale * std::pow(a, 1.5);
+    };
+    const auto slope = [&](double a) { return 2.0 * a / r_star - std::sqrt(pi * gamma / e_star) / std::sqrt(a); };
+    const double a0 = std::cbrt(4.0 * pi * gamma * r_star * r_star / e_star);
+    const double a_po = std::cbrt(2.25 * pi * gamma * r_star * r_star / e_star);
+    double loop = 0.0;
+    const int n = 20000;
+    for (int k = 0; k <= n; ++k) {
+      const double a = a_po + (a0 - a_po) * k / n;
+      loop += (k == 0 || k == n ? 1.0 : (k % 2 ? 4.0 : 2.0)) * -force(a) * slope(a);
+    }
+    loop *= (a0 - a_po) / (3.0 * n);
+    const double mass = density * 4.0 / 3.0 * pi * radius * radius * radius;
+    REQUIRE(0.5 * mass * speed * speed > 2.0 * loop);  // it gets away
+    for (const auto form : {tilth::jkr::convention::edem, tilth::jkr::convention::lammps}) {
+      CAPTURE(static_cast<int>(form));
+      tilth::material_table materials;
+      const auto grain = materials.add(tilth::material::from_youngs_modulus("grain", density, youngs, poisson));
+      const auto plate = materials.add(tilth::material::rigid_wall("plate"));
+      materials.set_default_interaction(1.0, 0.0, 0.0);
+      materials.set_default_cohesion(gamma);
+      tilth::simulation_settings settings;
+      settings.time_step = 2e-8;
+      settings.gravity = tilth::vec3::Zero();
+      using law_type = tilth::contact_model<tilth::jkr, tilth::mindlin>;
+      law_type law;
+      law.normal().form = form;
+      tilth::simulation<law_type, tilth::no_bonds, tilth::velocity_verlet, tilth::brute_force> sim(materials, settings,
+                                                                                                   law);
+      sim.add_sphere({tilth::vec3(0, 0, radius + 2e-6), radius, grain, tilth::vec3(0, 0, -speed)});
+      sim.add_wall(tilth::plane::through(tilth::vec3::Zero(), tilth::vec3::UnitZ(), plate));
+      const double before = sim.kinetic_energy();
+      sim.run(400000);  // in, out and 2e-6 m away: the contact lasts about 2 ms
+      REQUIRE(sim.particles().velocity[0].z() > 0.0);
+      REQUIRE(sim.particles().position[0].z() > radius + 1e-6);
+      const double lost = before - sim.kinetic_energy();
+      MESSAGE("energy lost " << lost << " J, the loop's tail " << loop << " J");
+      if (form == tilth::jkr::convention::edem)
+        CHECK(std::abs(lost) < 0.01 * loop);
+      else
+        CHECK(lost == tilth_test::approx(loop).epsilon(0.01));
+    }
+  }
+
   TEST_CASE("JKR time step: the capture speed bounds the snap-in speed and shortens the stable step") {
     const double radius = 1e-3, density = 2500.0, youngs = 1e7, poisson = 0.3;
     for (double gamma : {0.0, 0.05}) {
