@@ -2,6 +2,8 @@
 // and rigid-body impact theory.
 #include <doctest/doctest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <vector>
@@ -178,6 +180,63 @@ TEST_SUITE("validation") {
           CHECK(r.normal_restitution == tilth_test::approx(e).epsilon(1e-3));
         }
       }
+    }
+  }
+
+  TEST_CASE("oblique sticking impact: the tangential restitution of Mindlin's no-slip spring, within 0.1 %") {
+    // The stick regime (mu = 10): the contact point's tangential motion is an elastic oscillation
+    // that the normal impact switches on and off, so the rebound's tangential velocity depends
+    // on how far that oscillation got (Maw, Barber & Fawcett 1976; Thornton et al. 2011). For the
+    // model's equations - Hertz F_n = (4/3) E* sqrt(R) delta^1.5, Mindlin F_t = -8 G* sqrt(R
+    // delta) xi with xi the contact point's total tangential slip, lever R - delta/2, no damping
+    // (e = 1), 1/G* = (2 - nu)/G for a rigid wall, the Coulomb cut (near separation F_n falls
+    // faster than F_t) - the impact is integrated here by RK4 at t_c / 20000, apart from the
+    // engine; the engine's tangential restitution (centre velocity after / before) must agree
+    // within 0.1 %. The same integration gives the sliding case's rigid-body 1 - mu (1 + e) /
+    // tan(theta) (0.90653 against 0.90674 at 65 deg, mu 0.1). A missing rotation coupling
+    // (-1.05) or a G* off by 4 % (+-0.015) fails.
+    for (double angle : {5.0, 20.0}) {
+      impact_setup s = soft_grain();
+      s.target = impact_setup::target_kind::wall;
+      s.restitution = 1.0;
+      s.friction = 10.0;
+      s.angle_deg = angle;
+      const tilth::impact_result r = tilth::run_impact(s);
+      const double theta = angle * std::numbers::pi / 180.0, radius = s.radius;
+      const double mass = s.density * 4.0 / 3.0 * std::numbers::pi * std::pow(radius, 3);
+      const double inertia = 0.4 * mass * radius * radius;
+      const double e_star = s.youngs_modulus / (1.0 - s.poisson_ratio * s.poisson_ratio);
+      const double g_star = s.youngs_modulus / (2.0 * (1.0 + s.poisson_ratio)) / (2.0 - s.poisson_ratio);
+      // y = (delta, delta', xi, v_t, w): w the spin that turns the contact point against v_t.
+      using state = std::array<double, 5>;
+      const auto rate = [&](const state& y) {
+        const double d = std::max(y[0], 0.0), lever = radius - 0.5 * d;
+        const double normal = 4.0 / 3.0 * e_star * std::sqrt(radius) * std::pow(d, 1.5);
+        const double tangential = -8.0 * g_star * std::sqrt(radius * d) * y[2];
+        return state{y[1], -normal / mass, y[3] - lever * y[4], tangential / mass, -lever * tangential / inertia};
+      };
+      state y{0.0, s.speed * std::cos(theta), 0.0, s.speed * std::sin(theta), 0.0};
+      const double h = theory(s).duration / 20000.0;
+      do {
+        const state k1 = rate(y);
+        state t;
+        for (int i = 0; i < 5; ++i) t[i] = y[i] + 0.5 * h * k1[i];
+        const state k2 = rate(t);
+        for (int i = 0; i < 5; ++i) t[i] = y[i] + 0.5 * h * k2[i];
+        const state k3 = rate(t);
+        for (int i = 0; i < 5; ++i) t[i] = y[i] + h * k3[i];
+        const state k4 = rate(t);
+        for (int i = 0; i < 5; ++i) y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        const double d = std::max(y[0], 0.0), spring = 8.0 * g_star * std::sqrt(radius * d);
+        const double cap = s.friction * 4.0 / 3.0 * e_star * std::sqrt(radius) * std::pow(d, 1.5);
+        if (spring * std::abs(y[2]) > cap) y[2] = std::copysign(spring > 0.0 ? cap / spring : 0.0, y[2]);
+      } while (y[0] > 0.0);
+      const double expected = y[3] / (s.speed * std::sin(theta));
+      CAPTURE(angle);
+      REQUIRE(r.tangential_restitution.has_value());
+      MESSAGE("sticking impact at " << angle << " deg: tangential restitution " << *r.tangential_restitution
+                                    << ", the model's equations " << expected);
+      CHECK(*r.tangential_restitution == tilth_test::approx(expected).epsilon(1e-3));
     }
   }
 
