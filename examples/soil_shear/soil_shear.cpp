@@ -112,6 +112,20 @@ shear_profile profile_of(const std::vector<tilth::vec3>& before, const std::vect
   return p;
 }
 
+/// What a load keeps between its stages besides the rig (a checkpoint saves it with the rig).
+struct load_record {
+  std::size_t bonds_before = 0;
+  std::uint64_t steps_before = 0;
+  double solid = 0.0, bulk = 0.0;
+  double wall = 0.0;  ///< s of wall time of the runs before this one (a resumed load's)
+  std::vector<tilth::vec3> positions_before;
+
+  template <class Archive>
+  void checkpoint(Archive& a) {
+    a(bonds_before, steps_before, solid, bulk, wall, positions_before);
+  }
+};
+
 /// One load: runs it (or reads its stored result) and returns its result. With checkpoint_every
 /// > 0 the load saves its whole state to <dir>/checkpoint.ckp at the end of the settling and of
 /// the consolidation, and every checkpoint_every seconds of wall time during the shear; started
@@ -131,24 +145,17 @@ json run_load(const tilth::soil_shear_setup& s, const fs::path& dir, bool vtk, d
   fs::create_directories(dir);
   const auto start = std::chrono::steady_clock::now();
   auto made = std::make_unique<tilth::soil_shear_rig>(s);
-  // What the load keeps between its stages, besides the rig: saved with it.
-  std::size_t bonds_before = 0;
-  std::uint64_t steps_before = 0;
-  double solid = 0.0, bulk = 0.0, earlier_wall = 0.0;  // earlier_wall: the runs before a resume (s)
-  std::vector<tilth::vec3> positions_before, positions_after;
-  const auto fields = [&](auto& a) { a(bonds_before, steps_before, solid, bulk, earlier_wall, positions_before); };
+  load_record kept;
   const fs::path checkpoint = dir / "checkpoint.ckp";
   const std::string checkpoint_key = key + " | threads " + std::to_string(s.threads);
   std::string resume_note;
   if (checkpoint_every > 0.0 && fs::exists(checkpoint)) {
     try {
-      made->load_checkpoint(checkpoint, checkpoint_key, fields);
+      made->load_checkpoint(checkpoint, checkpoint_key, [&](auto& a) { a(kept); });
     } catch (const tilth::io::checkpoint_error& e) {  // another set-up's or damaged: start afresh
       resume_note = std::string("checkpoint not used: ") + e.what();
       made = std::make_unique<tilth::soil_shear_rig>(s);
-      bonds_before = steps_before = 0;
-      solid = bulk = earlier_wall = 0.0;
-      positions_before.clear();
+      kept = {};
     }
   }
   tilth::soil_shear_rig& rig = *made;
@@ -161,10 +168,9 @@ json run_load(const tilth::soil_shear_setup& s, const fs::path& dir, bool vtk, d
     if (!(checkpoint_every > 0.0)) return;
     const auto clock = std::chrono::steady_clock::now();
     if (!now && std::chrono::duration<double>(clock - last_save).count() < checkpoint_every) return;
-    const double wall_so_far = earlier_wall;
-    earlier_wall += std::chrono::duration<double>(clock - start).count();  // saved as the total so far
-    rig.save_checkpoint(checkpoint, checkpoint_key, fields);
-    earlier_wall = wall_so_far;
+    load_record saved = kept;  // with the wall time so far
+    saved.wall += std::chrono::duration<double>(clock - start).count();
+    rig.save_checkpoint(checkpoint, checkpoint_key, [&](auto& a) { a(saved); });
     last_save = clock;
   };
   // Progress weights: rain in 0.2, consolidate 0.2, shear 0.6 (rough shares of the steps).
@@ -183,19 +189,20 @@ json run_load(const tilth::soil_shear_setup& s, const fs::path& dir, bool vtk, d
       tilth::io::write_vtk_particles(dir / "particles_before.vtp", sim.particles(), {{"shape", sphere_shapes(rig)}});
       tilth::io::write_vtk_bonds(dir / "bonds_before.vtp", sim.particles(), sim.bonds().bonds());
     }
-    bonds_before = sim.bonds().intact_count();
-    steps_before = sim.step_count();
-    solid = rig.solid_fraction();
-    bulk = rig.bulk_density();
-    for (const auto& b : sim.bodies()) positions_before.push_back(b.position);
+    kept.bonds_before = sim.bonds().intact_count();
+    kept.steps_before = sim.step_count();
+    kept.solid = rig.solid_fraction();
+    kept.bulk = rig.bulk_density();
+    for (const auto& b : sim.bodies()) kept.positions_before.push_back(b.position);
     save(true);
   }
   progress = 0.4;
   const double height = rig.consolidated_height();
   const auto curve =
       rig.shear([&](double f) { progress = 0.4 + 0.6 * f; }, [&](const tilth::soil_shear_rig&) { save(false); });
+  std::vector<tilth::vec3> positions_after;
   for (const auto& b : sim.bodies()) positions_after.push_back(b.position);
-  const shear_profile profile = profile_of(positions_before, positions_after, height, s.shear_displacement);
+  const shear_profile profile = profile_of(kept.positions_before, positions_after, height, s.shear_displacement);
   tilth::io::write_file_atomically(dir / "displacement_profile.csv", [&](std::ostream& out) {
     out << "height_m,displacement_over_travel,particles\n";
     for (std::size_t k = 0; k < profile.height.size(); ++k)
@@ -205,7 +212,7 @@ json run_load(const tilth::soil_shear_setup& s, const fs::path& dir, bool vtk, d
     tilth::io::write_vtk_particles(dir / "particles_after.vtp", sim.particles(), {{"shape", sphere_shapes(rig)}});
     tilth::io::write_vtk_bonds(dir / "bonds_after.vtp", sim.particles(), sim.bonds().bonds());
   }
-  const double wall = earlier_wall + std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double wall = kept.wall + std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   tilth::io::write_file_atomically(dir / "curve.csv", [&](std::ostream& out) {
     out << "time_s,displacement_m,shear_stress_Pa,normal_stress_Pa,lid_height_m,intact_bonds\n";
     out.precision(10);
@@ -238,14 +245,14 @@ json run_load(const tilth::soil_shear_setup& s, const fs::path& dir, bool vtk, d
   j["mean_lid_stress_during_shear_Pa"] = mean_normal;
   j["particles"] = rig.particles().size();
   j["spheres"] = spheres;
-  j["bonds_before_shear"] = bonds_before;
+  j["bonds_before_shear"] = kept.bonds_before;
   j["bonds_after_shear"] = sim.bonds().intact_count();
   j["settled_height_m"] = settled_height;
   j["consolidated_height_m"] = height;
   j["consolidation_held"] = rig.consolidation_held();
-  j["solid_fraction"] = solid;
-  j["porosity"] = 1.0 - solid;
-  j["bulk_density_kg_m3"] = bulk;
+  j["solid_fraction"] = kept.solid;
+  j["porosity"] = 1.0 - kept.solid;
+  j["bulk_density_kg_m3"] = kept.bulk;
   j["time_step_s"] = rig.time_step();
   j["shear_time_step_range_s"] = {rig.shear_steps().first, rig.shear_steps().second};
   j["largest_step_over_critical"] = rig.largest_step_over_critical();
@@ -266,7 +273,7 @@ json run_load(const tilth::soil_shear_setup& s, const fs::path& dir, bool vtk, d
   j["stiffest_mode_consolidated"] = mode_json(rig.consolidated_mode(), rig.time_step());
   j["stiffest_mode_sheared"] = mode_json(rig.sheared_mode(), rig.shear_steps().second);
   j["steps"] = sim.step_count();
-  j["shear_steps"] = sim.step_count() - steps_before;
+  j["shear_steps"] = sim.step_count() - kept.steps_before;
   j["wall_time_s"] = wall;
   j["particle_steps_per_s"] =
       static_cast<double>(rig.particles().size()) * static_cast<double>(sim.step_count()) / wall;

@@ -461,18 +461,11 @@ class simulation {
   /// or is truncated or damaged, is refused with an io::checkpoint_error and changes nothing.
   void load_checkpoint(const std::filesystem::path& path) {
     io::checkpoint_reader r(path);
-    simulation loaded = copy_for_loading();
-    loaded.checkpoint(r);
-    r.finish();  // before taking the state: a file with more in it is not this simulation's
-    adopt_loaded(std::move(loaded));
+    load_from(r, true);
   }
   /// The same from a reader the caller goes on reading (a program's own state after it); a
   /// refused simulation part changes nothing, the caller's parts after it are the caller's.
-  void load_checkpoint(io::checkpoint_reader& r) {
-    simulation loaded = copy_for_loading();
-    loaded.checkpoint(r);
-    adopt_loaded(std::move(loaded));
-  }
+  void load_checkpoint(io::checkpoint_reader& r) { load_from(r, false); }
   [[nodiscard]] vec3 gravity() const noexcept { return settings_.gravity; }
 
   // ---- observing ----------------------------------------------------------------------
@@ -668,16 +661,15 @@ class simulation {
                          pair_touching_.data());
   }
 
-  /// A simulation to load into: this one's set-up (materials, law, bond model, walls, surfaces,
-  /// wall motions), so a refused file leaves this one as it was.
-  [[nodiscard]] simulation copy_for_loading() const {
-    simulation copy(materials_, settings_, law_, search_, bonds_);
-    copy.walls_ = walls_;        // their count is checked, their state loaded
-    copy.surfaces_ = surfaces_;  // their shapes and materials are checked, their state loaded
-    return copy;
-  }
-  /// Takes the loaded state; the wall motions (functions of time, not saved) stay.
-  void adopt_loaded(simulation&& loaded) {
+  /// Loads into a simulation of this one's set-up (materials, law, bond model, walls, surfaces),
+  /// so that a refused file leaves this one as it was, then takes its state; the wall motions
+  /// (functions of time, not saved) stay. `whole_file`: nothing may follow the simulation.
+  void load_from(io::checkpoint_reader& r, bool whole_file) {
+    simulation loaded(materials_, settings_, law_, search_, bonds_);
+    loaded.walls_ = walls_;        // their count is checked, their state loaded
+    loaded.surfaces_ = surfaces_;  // their shapes and materials are checked, their state loaded
+    loaded.checkpoint(r);
+    if (whole_file) r.finish();  // before taking the state: a file with more in it is not ours
     std::vector<std::function<vec3(double)>> motions = std::move(plane_motion_);
     *this = std::move(loaded);
     plane_motion_ = std::move(motions);
@@ -699,7 +691,10 @@ class simulation {
     const auto where = [](const char* what, std::size_t i) { return std::string(what) + " " + std::to_string(i); };
     if (!(settings_.time_step > 0.0) || !std::isfinite(settings_.time_step)) a.fail("a time step that is not positive");
     if (!std::isfinite(time_)) a.fail("a time that is not finite");
+    double smallest = std::numeric_limits<double>::infinity(), largest = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
+      smallest = std::min(smallest, p.radius[i]);
+      largest = std::max(largest, p.radius[i]);
       if (!p.position[i].allFinite() || !inside_domain(p.position[i]))
         a.fail(where("sphere", i) + " outside the domain " + domain_text());
       if (!(p.radius[i] > 0.0) || !std::isfinite(p.radius[i])) a.fail(where("sphere", i) + " with a radius not > 0");
@@ -716,11 +711,6 @@ class simulation {
     }
     // The radii bounds are the spheres', and no sphere moves faster than the runaway check allows
     // (a run that saved such a state would have stopped the step before).
-    double smallest = std::numeric_limits<double>::infinity(), largest = 0.0;
-    for (std::size_t i = 0; i < n; ++i) {
-      smallest = std::min(smallest, p.radius[i]);
-      largest = std::max(largest, p.radius[i]);
-    }
     if (n > 0 && (smallest != smallest_radius_ || largest != largest_radius_))
       a.fail("radius bounds that are not the spheres'");
     const double fastest = settings_.runaway_displacement_fraction * smallest / settings_.time_step;

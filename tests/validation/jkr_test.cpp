@@ -78,6 +78,27 @@ struct stable_branch {
   }
 };
 
+/// A JKR-Mindlin scene without gravity: a grain material (0: 2500 kg/m^3, E 1e7 Pa, nu 0.3) and
+/// a rigid plate (1) through the origin facing +z; the tests add their sphere.
+using plate_simulation = tilth::simulation<tilth::contact_model<tilth::jkr, tilth::mindlin>, tilth::no_bonds,
+                                           tilth::velocity_verlet, tilth::brute_force>;
+plate_simulation over_plate(double restitution, double gamma, double time_step,
+                            tilth::jkr::convention form = tilth::jkr::convention::edem) {
+  tilth::material_table materials;
+  materials.add(tilth::material::from_youngs_modulus("grain", 2500.0, 1e7, 0.3));
+  materials.add(tilth::material::rigid_wall("plate"));
+  materials.set_default_interaction(restitution, 0.0, 0.0);
+  materials.set_default_cohesion(gamma);
+  tilth::simulation_settings settings;
+  settings.time_step = time_step;
+  settings.gravity = tilth::vec3::Zero();
+  plate_simulation::contact_law_type law;
+  law.normal().form = form;
+  plate_simulation sim(materials, settings, law);
+  sim.add_wall(tilth::plane::through(tilth::vec3::Zero(), tilth::vec3::UnitZ(), 1));
+  return sim;
+}
+
 }  // namespace
 
 TEST_SUITE("validation") {
@@ -332,18 +353,8 @@ TEST_SUITE("validation") {
     // nothing may pull it (its speed stays the launch speed to the last bit until it touches), and
     // it must leave at the restitution Hertz-Mindlin's dashpot is made for (e = 0.9, within 1 %).
     const double radius = 1e-3, speed = 0.1, restitution = 0.9;
-    tilth::material_table materials;
-    const auto grain = materials.add(tilth::material::from_youngs_modulus("grain", 2500.0, 1e7, 0.3));
-    const auto plate = materials.add(tilth::material::rigid_wall("plate"));
-    materials.set_default_interaction(restitution, 0.0, 0.0);
-    materials.set_default_cohesion(0.0);
-    tilth::simulation_settings settings;
-    settings.time_step = 1e-7;
-    settings.gravity = tilth::vec3::Zero();
-    using law_type = tilth::contact_model<tilth::jkr, tilth::mindlin>;
-    tilth::simulation<law_type, tilth::no_bonds, tilth::velocity_verlet, tilth::brute_force> sim(materials, settings);
-    sim.add_sphere({tilth::vec3(0, 0, 1.1 * radius), radius, grain, tilth::vec3(0, 0, -speed)});
-    sim.add_wall(tilth::plane::through(tilth::vec3::Zero(), tilth::vec3::UnitZ(), plate));
+    auto sim = over_plate(restitution, 0.0, 1e-7);
+    sim.add_sphere({tilth::vec3(0, 0, 1.1 * radius), radius, 0, tilth::vec3(0, 0, -speed)});
     bool touched = false, approach_exact = true;
     sim.run(40000, [&](const auto& s) {
       const auto& p = s.particles();
@@ -367,7 +378,8 @@ TEST_SUITE("validation") {
     // a_0^3 = 4 pi gamma R*^2 / E* (delta = 0) and a_po^3 = (9/4) pi gamma R*^2 / E* (the force
     // minimum) - integrated here by Simpson's rule, apart from the law's root finding. Both within
     // 1 % of W (of the loss, for LAMMPS; of W itself, for EDEM's zero).
-    const double radius = 1e-3, density = 2500.0, youngs = 1e7, poisson = 0.3, gamma = 0.05, speed = 0.01;
+    const double radius = 1e-3, density = 2500.0, youngs = 1e7, poisson = 0.3;  // over_plate's grain
+    const double gamma = 0.05, speed = 0.01;
     const double e_star = youngs / (1.0 - poisson * poisson), r_star = radius;
     const double force_scale = std::sqrt(pi * gamma * e_star);
     const auto force = [&](double a) {
@@ -387,21 +399,8 @@ TEST_SUITE("validation") {
     REQUIRE(0.5 * mass * speed * speed > 2.0 * loop);  // it gets away
     for (const auto form : {tilth::jkr::convention::edem, tilth::jkr::convention::lammps}) {
       CAPTURE(static_cast<int>(form));
-      tilth::material_table materials;
-      const auto grain = materials.add(tilth::material::from_youngs_modulus("grain", density, youngs, poisson));
-      const auto plate = materials.add(tilth::material::rigid_wall("plate"));
-      materials.set_default_interaction(1.0, 0.0, 0.0);
-      materials.set_default_cohesion(gamma);
-      tilth::simulation_settings settings;
-      settings.time_step = 2e-8;
-      settings.gravity = tilth::vec3::Zero();
-      using law_type = tilth::contact_model<tilth::jkr, tilth::mindlin>;
-      law_type law;
-      law.normal().form = form;
-      tilth::simulation<law_type, tilth::no_bonds, tilth::velocity_verlet, tilth::brute_force> sim(materials, settings,
-                                                                                                   law);
-      sim.add_sphere({tilth::vec3(0, 0, radius + 2e-6), radius, grain, tilth::vec3(0, 0, -speed)});
-      sim.add_wall(tilth::plane::through(tilth::vec3::Zero(), tilth::vec3::UnitZ(), plate));
+      auto sim = over_plate(1.0, gamma, 2e-8, form);
+      sim.add_sphere({tilth::vec3(0, 0, radius + 2e-6), radius, 0, tilth::vec3(0, 0, -speed)});
       const double before = sim.kinetic_energy();
       sim.run(400000);  // in, out and 2e-6 m away: the contact lasts about 2 ms
       REQUIRE(sim.particles().velocity[0].z() > 0.0);
@@ -416,24 +415,14 @@ TEST_SUITE("validation") {
   }
 
   TEST_CASE("JKR time step: the capture speed bounds the snap-in speed and shortens the stable step") {
-    const double radius = 1e-3, density = 2500.0, youngs = 1e7, poisson = 0.3;
+    const double radius = 1e-3, density = 2500.0;  // over_plate's grain
     for (double gamma : {0.0, 0.05}) {
       CAPTURE(gamma);
-      tilth::material_table materials;
-      const auto grain = materials.add(tilth::material::from_youngs_modulus("grain", density, youngs, poisson));
-      const auto plate = materials.add(tilth::material::rigid_wall("plate"));
-      materials.set_default_interaction(0.9, 0.0, 0.0);
-      materials.set_default_cohesion(gamma);
-      tilth::simulation_settings settings;
-      settings.time_step = 1e-7;
-      settings.gravity = tilth::vec3::Zero();
-      using law_type = tilth::contact_model<tilth::jkr, tilth::mindlin>;
-      tilth::simulation<law_type, tilth::no_bonds, tilth::velocity_verlet, tilth::brute_force> sim(materials, settings);
+      auto sim = over_plate(0.9, gamma, 1e-7);
       const tilth::jkr law;
-      const auto pp = sim.pair(grain, plate);
+      const auto pp = sim.pair(0, 1);
       const double gap = -law.release_overlap(pp, radius);
-      sim.add_sphere({tilth::vec3(0, 0, radius + 0.999 * gap), radius, grain});  // inside the reach, at rest
-      sim.add_wall(tilth::plane::through(tilth::vec3::Zero(), tilth::vec3::UnitZ(), plate));
+      sim.add_sphere({tilth::vec3(0, 0, radius + 0.999 * gap), radius, 0});  // inside the reach, at rest
       const double at_rest = sim.stable_time_step();
       double fastest = 0.0;
       sim.run(20000, [&](const auto& s) { fastest = std::max(fastest, s.particles().velocity[0].norm()); });
