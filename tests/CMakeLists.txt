@@ -186,12 +186,15 @@ if(TILTH_BUILD_EXAMPLES)
                    "-DFIELDS=calibrated;predicted_N;verification_N;relative_error" -DEARLIEST=1 -DLATEST=5
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/programs/kill_and_resume.cmake)
   add_test(NAME program.kill-and-resume.soil-shear
-           COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:tilth-soil-shear>;--ring-diameter;0.03;--ring-height;0.014;--normal-stress;50,150;--shear-displacement;0.003;--strength-displacement;0.002;--jobs;2;--checkpoint-every;1;--no-vtk;--quiet;--out;@OUT@"
+           COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:tilth-soil-shear>;--ring-diameter;0.03;--ring-height;0.014;--normal-stress;50,150;--shear-displacement;0.008;--strength-displacement;0.002;--jobs;2;--checkpoint-every;1;--no-vtk;--quiet;--out;@OUT@"
                    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/kill-soil-shear -DRESULT=summary.json
                    "-DFIELDS=mohr_coulomb/cohesion_Pa;mohr_coulomb/friction_angle_deg;loads/0/shear_strength_Pa;loads/1/shear_strength_Pa;loads/0/steps;loads/1/steps"
                    "-DRESUMED=loads/0/resumed_from/step;loads/1/resumed_from/step"
-                   -DEARLIEST=2 -DLATEST=12 -P ${CMAKE_CURRENT_SOURCE_DIR}/programs/kill_and_resume.cmake)
-  # A checkpointed run (docs/checkpoints.md): killed mid-run, it goes on from its last checkpoint.
+                   -DEARLIEST=4 -DLATEST=5 -P ${CMAKE_CURRENT_SOURCE_DIR}/programs/kill_and_resume.cmake)
+  # Checkpointed runs (docs/checkpoints.md) go on from their last checkpoint and keep their
+  # progress across kills, so the kills come early and the work is long enough that five land
+  # before it ends: the soil shear runs ~21 s on 2 cores (8 mm of travel), its first checkpoint
+  # (the settled soil) comes at ~3 s, the kills at 4-5 s.
   add_test(NAME program.kill-and-resume.straw-compression
            COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:tilth-straw-compression>;--plate-speed;0.025;--checkpoint-every;1;--quiet;--out;@OUT@"
                    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/kill-straw-compression -DRESULT=summary.json
