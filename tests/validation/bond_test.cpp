@@ -121,6 +121,79 @@ TEST_SUITE("validation") {
     CHECK(bonds.intact_count(0) == 0);
   }
 
+  TEST_CASE("bonds formed in two stages: the first keep their forces, the later form stress-free, once each") {
+    // Two materials, two families (a-a and b-b); each pair starts touching. Family a-a forms
+    // first and is stretched; then b-b forms. The bonds are those of a one-shot formation.
+    const double r = 1e-3;
+    tilth::bond_table table(2);
+    table.set(0, 0, family(1e9, 1e9));
+    table.set(1, 1, family(1e9, 1e9));
+    tilth::bond_settings settings;
+    settings.min_steps_per_period = settings.warn_steps_per_period = 1e-300;
+    const auto make = [&](tilth::bond_rig& rig) {
+      auto& p = rig.particles();
+      p.add_sphere({tilth::vec3(0, 0, 2 * r), r, 0}, 1000.0);
+      p.add_sphere({tilth::vec3(0, 0, 0), r, 0}, 1000.0);
+      p.add_sphere({tilth::vec3(0, 0, 12 * r), r, 1}, 1000.0);
+      p.add_sphere({tilth::vec3(0, 0, 10 * r), r, 1}, 1000.0);
+    };
+    tilth::bond_rig rig(1e-4), once(1e-4);
+    make(rig);
+    make(once);
+    tilth::parallel_bonds staged(table, settings), whole(table, settings);
+    whole.form_now(once);
+    staged.form_now(rig, {0});
+    REQUIRE(staged.intact_count() == 1);
+    CHECK(staged.family_formed(0));
+    CHECK_FALSE(staged.family_formed(1));
+    auto& p = rig.particles();
+    p.velocity[0] = tilth::vec3(0, 0, 1e-6 / (100 * 1e-4));  // stretch 1 um over 100 steps
+    for (int s = 0; s < 100; ++s) rig.step(staged);
+    p.velocity[0] = tilth::vec3::Zero();
+    rig.step(staged);
+    const double pulled = staged.bonds()[0].normal_force;
+    REQUIRE(pulled < 0.0);  // the stretched bond pulls
+    staged.form_now(rig);   // the families not formed yet: b-b
+    REQUIRE(staged.intact_count() == 2);
+    CHECK(staged.family_formed(1));
+    const auto b = staged.bonds(), w = whole.bonds();
+    REQUIRE(w.size() == 2);
+    for (std::size_t k = 0; k < 2; ++k) {
+      CAPTURE(k);
+      CHECK(b[k].i == w[k].i);
+      CHECK(b[k].j == w[k].j);
+      CHECK(b[k].family == w[k].family);
+    }
+    CHECK(b[0].normal_force == pulled);  // kept
+    CHECK(b[1].normal_force == 0.0);     // new, stress-free
+    rig.step(staged);
+    CHECK(staged.bonds()[0].normal_force == doctest::Approx(pulled).epsilon(1e-9));
+    CHECK(staged.bonds()[1].normal_force == 0.0);
+    // A family twice, or one the table lacks, is refused; form_now() with every family formed does nothing.
+    CHECK_THROWS_AS(staged.form_now(rig, {0}), tilth::parameter_error);
+    CHECK_THROWS_AS(staged.form_now(rig, {2}), tilth::parameter_error);
+    staged.form_now(rig);
+    CHECK(staged.intact_count() == 2);
+  }
+
+  TEST_CASE("one bond per pair, also where two neighbouring cells of the formation grid share a hash bucket") {
+    // The formation grid's cells are 2 m r_max = 2.4 mm; cells (0, 1, 1) and (0, -1, -1) share
+    // a bucket of its hash, and both neighbour (0, 0, 0): a pair from (0, 0, 0) to (0, 1, 1) was
+    // found twice and got two bonds (twice the stiffness and strength).
+    const double r = 1e-3;
+    tilth::bond_table table(1);
+    table.set(0, 0, family());
+    tilth::bond_settings settings;
+    settings.min_steps_per_period = settings.warn_steps_per_period = 1e-300;
+    tilth::parallel_bonds bonds(table, settings);
+    tilth::bond_rig rig(1e-3);
+    auto& p = rig.particles();
+    p.add_sphere({tilth::vec3(0.1e-3, 2.3e-3, 2.3e-3), r, 0}, 1000.0);  // cell (0, 0, 0)
+    p.add_sphere({tilth::vec3(0.1e-3, 2.5e-3, 2.5e-3), r, 0}, 1000.0);  // cell (0, 1, 1)
+    bonds.form_now(rig);
+    CHECK(bonds.intact_count() == 1);
+  }
+
   TEST_CASE("a bonded pair turning rigidly keeps its bond forces, turned with it") {
     const double r = 1e-3;
     tilth::bond_table table(1);

@@ -5,7 +5,8 @@
 //
 // Formation: at `formation_time` (the first force evaluation at or after it) every pair whose
 // contact radii overlap, distance < m (r_i + r_j) with m the contact-radius multiplier, and
-// whose materials have a bond family, gets a bond, stress-free. form_now() forms them at once.
+// whose materials have a bond family, gets a bond, stress-free. form_now() forms them at once;
+// form_now(sim, families) forms some families first and the rest later (a composite).
 // Members of one clump never bond to each other (they are one rigid body already); a member
 // bonds to other particles with its body's mass and smallest principal moment (docs/physics.md §5.3).
 // Update, each step, with the half-step velocities of velocity Verlet (so v dt is exactly the
@@ -149,18 +150,46 @@ class parallel_bonds {
     if (any != 0) record_breaks(p, sim.time());
   }
 
-  /// Forms the bonds now (once); checks the time step against the bonds' natural periods.
+  /// Forms the bonds now of every family not formed before; checks the time step against the
+  /// bonds' natural periods.
   template <class Simulation>
   void form_now(Simulation& sim) {
-    if (formed_) return;
+    std::vector<int> families;
+    for (std::size_t f = 0; f < table_.family_count(); ++f)
+      if (!family_formed(static_cast<int>(f))) families.push_back(static_cast<int>(f));
+    if (formed_ && families.empty()) return;
+    form_now(sim, families);
+  }
+  /// Forms now the bonds of the listed families only, each family once, beside the bonds formed
+  /// before (which keep their forces): a composite whose parts bond at different times (a straw
+  /// bonded where it is made, the soil around it once consolidated). The new bonds follow the
+  /// earlier ones in formation order.
+  template <class Simulation>
+  void form_now(Simulation& sim, const std::vector<int>& families) {
     const particle_store& p = sim.particles();
     if (table_.materials() == 0)
       throw parameter_error("bond table", "empty", "a table with the simulation's materials");
-    find_bonds(p);
+    families_formed_.resize(table_.family_count(), 0);
+    std::vector<std::uint8_t> wanted(table_.family_count(), 0);
+    for (const int f : families) {
+      if (f < 0 || static_cast<std::size_t>(f) >= table_.family_count())
+        throw parameter_error("bond family to form", f,
+                              "[0, " + std::to_string(table_.family_count()) + "): a family of the table");
+      if (families_formed_[static_cast<std::size_t>(f)])
+        throw parameter_error("bond family to form", table_.parameters(f).family, "a family not formed before");
+      wanted[static_cast<std::size_t>(f)] = 1;
+    }
+    find_bonds(p, wanted);
+    for (std::size_t f = 0; f < wanted.size(); ++f) families_formed_[f] = families_formed_[f] || wanted[f];
     formed_ = true;
     last_step_ = sim.step_count();
     series_.push_back({sim.time(), live_.size()});
     check_time_step(p, sim.time_step());
+  }
+  /// Whether the family's bonds have been formed.
+  [[nodiscard]] bool family_formed(int family) const noexcept {
+    return family >= 0 && static_cast<std::size_t>(family) < families_formed_.size() &&
+           families_formed_[static_cast<std::size_t>(family)] != 0;
   }
 
   /// The bonds' state through a checkpoint archive (io/checkpoint.hpp): the intact bonds with
@@ -173,7 +202,7 @@ class parallel_bonds {
     a(output_.force_x, output_.force_y, output_.force_z, output_.torque_x, output_.torque_y, output_.torque_z);
     a(output_.broken, output_.normal_stress, output_.shear_stress, output_.bonds);
     a(end_start_, end_slot_, broken_, broken_index_, formed_family_, damped_, events_, series_, warnings_, formed_);
-    a(last_step_, shortest_period_);
+    a(last_step_, shortest_period_, families_formed_);
     if constexpr (Archive::loading) {
       bool even = true;
       live_.for_each_array([&](const auto& values) { even = even && values.size() == live_.size(); });
@@ -270,7 +299,8 @@ class parallel_bonds {
   }
 
  private:
-  void find_bonds(const particle_store& p) {
+  /// Finds the bonds of the families marked in `wanted` and appends them to the intact ones.
+  void find_bonds(const particle_store& p, const std::vector<std::uint8_t>& wanted) {
     const std::size_t n = p.size();
     const double m = settings_.contact_radius_multiplier;
     double largest = 0.0;
@@ -300,15 +330,16 @@ class parallel_bonds {
       for (std::int64_t dx = -1; dx <= 1; ++dx)
         for (std::int64_t dy = -1; dy <= 1; ++dy)
           for (std::int64_t dz = -1; dz <= 1; ++dz) {
-            const auto it = grid.find(hash({ki[0] + dx, ki[1] + dy, ki[2] + dz}));
+            const std::array<std::int64_t, 3> cell_key{ki[0] + dx, ki[1] + dy, ki[2] + dz};
+            const auto it = grid.find(hash(cell_key));
             if (it == grid.end()) continue;
             for (std::uint32_t j : it->second) {
               if (j <= i) continue;
-              const auto kj = key_of(p.position[j]);
-              if (std::abs(kj[0] - ki[0]) > 1 || std::abs(kj[1] - ki[1]) > 1 || std::abs(kj[2] - ki[2]) > 1)
-                continue;  // hash clash
+              // Only the spheres of this very cell: a bucket shared by two cells of the
+              // neighbourhood (a hash clash) is visited twice, and gave some pairs two bonds.
+              if (key_of(p.position[j]) != cell_key) continue;
               const int family = table_.family(p.material[i], p.material[j]);
-              if (family < 0) continue;
+              if (family < 0 || !wanted[static_cast<std::size_t>(family)]) continue;
               if (p.body[i] != no_body && p.body[i] == p.body[j]) continue;  // one rigid body already
               const vec3 d = p.position[i] - p.position[j];
               const double distance = d.norm();
@@ -328,14 +359,14 @@ class parallel_bonds {
     // Deterministic order whatever the hash map did: by (i, j).
     std::sort(formed.begin(), formed.end(),
               [](const bond& a, const bond& b) { return a.i != b.i ? a.i < b.i : a.j < b.j; });
-    if (formed.size() > std::numeric_limits<std::uint32_t>::max() / 2)
-      throw parameter_error("bonds formed", formed.size(), "[0, 2^31): bond ends are 32-bit slots");
-    formed_family_.clear();
+    const std::size_t before = live_.size(), formed_before = formed_family_.size();
+    if (formed_before + formed.size() > std::numeric_limits<std::uint32_t>::max() / 2)
+      throw parameter_error("bonds formed", formed_before + formed.size(), "[0, 2^31): bond ends are 32-bit slots");
     for (const bond& b : formed) formed_family_.push_back(b.family);
-    live_.for_each_array([&](auto& v) { v.resize(formed.size()); });
-    damped_ = false;
-    for (std::size_t k = 0; k < formed.size(); ++k) {
-      const bond& b = formed[k];
+    live_.for_each_array([&](auto& v) { v.resize(before + formed.size()); });
+    for (std::size_t added = 0; added < formed.size(); ++added) {
+      const bond& b = formed[added];
+      const std::size_t k = before + added;
       const bond_parameters& f = table_.parameters(b.family);
       const double inertia_area = 0.5 * b.polar_moment;
       const double m = 1.0 / (p.inverse_mass[b.i] + p.inverse_mass[b.j]);
@@ -344,7 +375,7 @@ class parallel_bonds {
       damped_ = damped_ || f.damping_ratio > 0.0;
       live_.i[k] = b.i;
       live_.j[k] = b.j;
-      live_.formed_index[k] = static_cast<std::uint32_t>(k);
+      live_.formed_index[k] = static_cast<std::uint32_t>(formed_before + added);
       live_.family[k] = b.family;
       live_.radius[k] = b.radius;
       live_.lever_fraction[k] = p.radius[b.i] / (p.radius[b.i] + p.radius[b.j]);
@@ -488,7 +519,8 @@ class parallel_bonds {
 
   void check_time_step(const particle_store& p, double dt) {
     shortest_period_ = std::numeric_limits<double>::infinity();
-    for (const bond& b : bonds()) shortest_period_ = std::min(shortest_period_, bond_period(p, b));
+    for (std::size_t k = 0; k < live_.size(); ++k)
+      shortest_period_ = std::min(shortest_period_, bond_period(p, bond_at(k)));
     if (live_.size() == 0) return;
     if (dt > shortest_period_ / settings_.min_steps_per_period)
       throw parameter_error("time_step", dt,
@@ -519,6 +551,7 @@ class parallel_bonds {
   std::vector<std::pair<double, std::size_t>> series_;
   std::vector<std::string> warnings_;
   bool formed_ = false;
+  std::vector<std::uint8_t> families_formed_;  ///< by family: formed (form_now)
   std::uint64_t last_step_ = std::numeric_limits<std::uint64_t>::max();
   double shortest_period_ = std::numeric_limits<double>::infinity();
 };

@@ -41,7 +41,7 @@ class checkpoint_error : public std::runtime_error {
 
 namespace detail {
 inline constexpr char checkpoint_magic[8] = {'T', 'I', 'L', 'T', 'H', 'C', 'K', 'P'};
-inline constexpr std::uint32_t checkpoint_version = 1;
+inline constexpr std::uint32_t checkpoint_version = 2;
 inline constexpr std::uint32_t byte_order_mark = 0x01020304u;
 
 inline std::uint64_t fnv1a(std::string_view bytes) {
