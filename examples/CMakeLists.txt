@@ -10,6 +10,7 @@ tilth_program(tilth-contact-curve contact_curve/main.cpp)
 tilth_program(tilth-straw-compression straw_compression/main.cpp)
 tilth_program(tilth-calibrate-straw calibrate_straw/main.cpp)
 tilth_program(tilth-soil-shear soil_shear/main.cpp)
+tilth_program(tilth-direct-shear direct_shear/main.cpp)
 # The four contact-calibration programs share contact_tests/contact_programs.cpp.
 foreach(program drop tilt rolling)
   tilth_program(tilth-${program}-test contact_tests/${program}_main.cpp)

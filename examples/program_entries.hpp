@@ -25,4 +25,7 @@ int run(int argc, char** argv);
 namespace soil_shear {
 int run(int argc, char** argv);
 }
+namespace direct_shear {
+int run(int argc, char** argv);
+}
 }  // namespace tilth_examples

@@ -50,6 +50,7 @@ const program programs[] = {
     {"tilth-bench-dense", tilth::bench::dense_main},
     {"tilth-bench-bonded", tilth::bench::bonded_main},
     {"tilth-bench-clumps", tilth::bench::clumps_main},
+    {"tilth-direct-shear", tilth_examples::direct_shear::run},  // last: the seeds' first bytes keep their programs
 };
 constexpr std::size_t program_count = sizeof programs / sizeof programs[0];
 

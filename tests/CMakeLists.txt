@@ -36,7 +36,8 @@ set(tilth_test_files_b
   validation/linear_law_test.cpp
   validation/surface_sort_test.cpp
   validation/contact_calibration_test.cpp
-  validation/checkpoint_test.cpp)
+  validation/checkpoint_test.cpp
+  validation/composite_shear_test.cpp)
 add_executable(tilth-tests test_main.cpp ${tilth_test_files_a} ${tilth_test_files_b})
 target_link_libraries(tilth-tests PRIVATE tilth::study tilth_project_flags doctest::doctest)
 # Unity build in two groups (one per core of the CI machine), balanced by their compile time:
@@ -149,6 +150,18 @@ if(TILTH_BUILD_EXAMPLES)
            --check-rate --out ${CMAKE_CURRENT_BINARY_DIR}/shear-reduced)
   set_tests_properties(program.tilth-soil-shear.reduced PROPERTIES LABELS long TIMEOUT 3600
                        PASS_REGULAR_EXPRESSION "\"strength_increases_with_normal_stress\": true")
+  # tilth-direct-shear: options; a straw piece too large for the ring is refused (exit 2); label
+  # "long": the reduced box at two loads, the composite's strength growing with the normal stress.
+  add_test(NAME program.tilth-direct-shear.help COMMAND tilth-direct-shear --help)
+  set_tests_properties(program.tilth-direct-shear.help PROPERTIES PASS_REGULAR_EXPRESSION "--straw-pieces")
+  add_test(NAME program.tilth-direct-shear.large-piece
+           COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:tilth-direct-shear>;--ring-diameter;0.03;--straw-length;0.02;--out;${CMAKE_CURRENT_BINARY_DIR}/direct-bad"
+                   -DEXPECT_RC=2 "-DEXPECT_STDERR='straw piece size'" -P ${CMAKE_CURRENT_SOURCE_DIR}/programs/expect_exit.cmake)
+  add_test(NAME program.tilth-direct-shear.reduced COMMAND tilth-direct-shear --ring-diameter 0.03 --ring-height 0.014
+           --normal-stress 50,150 --shear-displacement 0.003 --strength-displacement 0.002 --jobs 2 --no-vtk --quiet
+           --out ${CMAKE_CURRENT_BINARY_DIR}/direct-reduced)
+  set_tests_properties(program.tilth-direct-shear.reduced PROPERTIES LABELS long TIMEOUT 3600
+                       PASS_REGULAR_EXPRESSION "\"strength_increases_with_normal_stress\": true")
   # The contact-calibration programs: options; a restitution above 1 and an incline out of range are
   # refused before any bed is built (exit 2); label "long": a small drop sweep end to end.
   foreach(program drop tilt rolling)
@@ -171,12 +184,13 @@ if(TILTH_BUILD_EXAMPLES)
   set_tests_properties(program.tilth-drop-test.small PROPERTIES LABELS long TIMEOUT 1200)
   # The long runs start from an empty folder: their run caches would replay what an older build
   # computed (the cache knows the settings, not the code).
-  foreach(folder calibrate-quick shear-reduced drop-small)
+  foreach(folder calibrate-quick shear-reduced direct-reduced drop-small)
     add_test(NAME program.fresh-${folder} COMMAND ${CMAKE_COMMAND} -E rm -rf ${CMAKE_CURRENT_BINARY_DIR}/${folder})
     set_tests_properties(program.fresh-${folder} PROPERTIES LABELS long FIXTURES_SETUP fresh-${folder})
   endforeach()
   set_tests_properties(program.tilth-calibrate-straw.quick PROPERTIES FIXTURES_REQUIRED fresh-calibrate-quick)
   set_tests_properties(program.tilth-soil-shear.reduced PROPERTIES FIXTURES_REQUIRED fresh-shear-reduced)
+  set_tests_properties(program.tilth-direct-shear.reduced PROPERTIES FIXTURES_REQUIRED fresh-direct-reduced)
   set_tests_properties(program.tilth-drop-test.small PROPERTIES FIXTURES_REQUIRED fresh-drop-small)
   # Kill and resume (label "long"): SIGKILL at five seeded moments, no partial output after any
   # kill, and the resumed result equal to an uninterrupted run's (programs/kill_and_resume.cmake).
@@ -191,6 +205,13 @@ if(TILTH_BUILD_EXAMPLES)
                    "-DFIELDS=mohr_coulomb/cohesion_Pa;mohr_coulomb/friction_angle_deg;loads/0/shear_strength_Pa;loads/1/shear_strength_Pa;loads/0/steps;loads/1/steps"
                    "-DRESUMED=loads/0/resumed_from/step;loads/1/resumed_from/step"
                    -DEARLIEST=4 -DLATEST=5 -P ${CMAKE_CURRENT_SOURCE_DIR}/programs/kill_and_resume.cmake)
+  # The composite: one reduced load, killed mid-run; the straw's bonds and the strength as uninterrupted.
+  add_test(NAME program.kill-and-resume.direct-shear
+           COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:tilth-direct-shear>;--ring-diameter;0.03;--ring-height;0.014;--normal-stress;50;--shear-displacement;0.003;--strength-displacement;0.002;--no-soil;--jobs;1;--checkpoint-every;1;--no-vtk;--quiet;--out;@OUT@"
+                   -DWORK=${CMAKE_CURRENT_BINARY_DIR}/kill-direct-shear -DRESULT=summary.json
+                   "-DFIELDS=loads/0/shear_strength_Pa;loads/0/steps;straw_bonds/0/intact_after_shear;loads/0/straw/largest_displacement_m"
+                   "-DRESUMED=loads/0/resumed_from/step"
+                   -DEARLIEST=4 -DLATEST=5 -P ${CMAKE_CURRENT_SOURCE_DIR}/programs/kill_and_resume.cmake)
   # Checkpointed runs (docs/checkpoints.md) go on from their last checkpoint and keep their
   # progress across kills, so the kills come early and the work is long enough that five land
   # before it ends: the soil shear runs ~21 s on 2 cores (8 mm of travel), its first checkpoint
@@ -201,7 +222,7 @@ if(TILTH_BUILD_EXAMPLES)
                    "-DFIELDS=critical_load_N;critical_displacement_m;steps;bonds_after/pulp_pulp" -DRESUMED=resumed_from_step
                    -DEARLIEST=2 -DLATEST=5 -P ${CMAKE_CURRENT_SOURCE_DIR}/programs/kill_and_resume.cmake)
   set_tests_properties(program.kill-and-resume.calibrate-straw program.kill-and-resume.soil-shear
-                       program.kill-and-resume.straw-compression PROPERTIES LABELS long TIMEOUT 1800 RUN_SERIAL TRUE)
+                       program.kill-and-resume.direct-shear program.kill-and-resume.straw-compression PROPERTIES LABELS long TIMEOUT 1800 RUN_SERIAL TRUE)
 endif()
 
 # The bench programs answer --help and run a few steps, ending with the line compare_liggghts.sh reads.

@@ -37,6 +37,13 @@ tilth::bond_parameters family(double sigma_c = 1e6, double tau_c = 2e5) {
   return f;  // R_B = 1.2 x mean radius
 }
 
+/// Bond settings without the time-step check (the rig's steps are the test's choice).
+tilth::bond_settings unchecked() {
+  tilth::bond_settings settings;
+  settings.min_steps_per_period = settings.warn_steps_per_period = 1e-300;
+  return settings;
+}
+
 double break_at(const std::vector<tilth::bond_pull_point>& curve) {
   REQUIRE(!curve.empty());
   REQUIRE_FALSE(curve.back().intact);
@@ -96,9 +103,7 @@ TEST_SUITE("validation") {
     const double r = 1e-3;
     tilth::bond_table table(1);
     table.set(0, 0, family());
-    tilth::bond_settings settings;
-    settings.min_steps_per_period = settings.warn_steps_per_period = 1e-300;
-    tilth::parallel_bonds bonds(table, settings);
+    tilth::parallel_bonds bonds(table, unchecked());
     tilth::bond_rig rig(1e-3);
     auto& p = rig.particles();
     p.add_sphere({tilth::vec3(0, 0, 2 * r), r, 0}, 1000.0);
@@ -128,8 +133,7 @@ TEST_SUITE("validation") {
     tilth::bond_table table(2);
     table.set(0, 0, family(1e9, 1e9));
     table.set(1, 1, family(1e9, 1e9));
-    tilth::bond_settings settings;
-    settings.min_steps_per_period = settings.warn_steps_per_period = 1e-300;
+    const tilth::bond_settings settings = unchecked();
     const auto make = [&](tilth::bond_rig& rig) {
       auto& p = rig.particles();
       p.add_sphere({tilth::vec3(0, 0, 2 * r), r, 0}, 1000.0);
@@ -153,7 +157,10 @@ TEST_SUITE("validation") {
     rig.step(staged);
     const double pulled = staged.bonds()[0].normal_force;
     REQUIRE(pulled < 0.0);  // the stretched bond pulls
-    staged.form_now(rig);   // the families not formed yet: b-b
+    // Its share of the strength: sigma = -F_n / A over sigma_c (1e9 Pa), R_B = 1.2 r.
+    CHECK(staged.strength_used(0) == doctest::Approx(-pulled / (pi * 1.44 * r * r) / 1e9).epsilon(1e-12));
+    CHECK(staged.strength_used(1) == 0.0);  // no bonds of that family yet
+    staged.form_now(rig);                   // the families not formed yet: b-b
     REQUIRE(staged.intact_count() == 2);
     CHECK(staged.family_formed(1));
     const auto b = staged.bonds(), w = whole.bonds();
@@ -183,9 +190,7 @@ TEST_SUITE("validation") {
     const double r = 1e-3;
     tilth::bond_table table(1);
     table.set(0, 0, family());
-    tilth::bond_settings settings;
-    settings.min_steps_per_period = settings.warn_steps_per_period = 1e-300;
-    tilth::parallel_bonds bonds(table, settings);
+    tilth::parallel_bonds bonds(table, unchecked());
     tilth::bond_rig rig(1e-3);
     auto& p = rig.particles();
     p.add_sphere({tilth::vec3(0.1e-3, 2.3e-3, 2.3e-3), r, 0}, 1000.0);  // cell (0, 0, 0)

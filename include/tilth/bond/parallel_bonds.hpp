@@ -259,6 +259,21 @@ class parallel_bonds {
   [[nodiscard]] std::size_t intact_count(int family) const {
     return static_cast<std::size_t>(std::count(live_.family.begin(), live_.family.end(), family));
   }
+  /// The largest share of its strength an intact bond of `family` carried at the last update,
+  /// max(sigma_max / sigma_c, tau_max / tau_c) (1 breaks it); 0 without such bonds or before
+  /// the first update since a break.
+  [[nodiscard]] double strength_used(int family) const {
+    if (output_.normal_stress.size() != live_.size() || family < 0 ||
+        static_cast<std::size_t>(family) >= table_.family_count())
+      return 0.0;
+    const bond_parameters& f = table_.parameters(family);
+    double used = 0.0;
+    for (std::size_t k = 0; k < live_.size(); ++k)
+      if (live_.family[k] == family)
+        used = std::max({used, output_.normal_stress[k] / f.critical_normal_stress,
+                         output_.shear_stress[k] / f.critical_shear_stress});
+    return used;
+  }
   [[nodiscard]] std::size_t formed_count(int family) const {
     return static_cast<std::size_t>(std::count(formed_family_.begin(), formed_family_.end(), family));
   }

@@ -326,28 +326,11 @@ class straw_soil_rig {
     steel_ = table_.add(
         material::from_shear_modulus("steel", so.steel_density, so.steel_shear_modulus, so.steel_poisson_ratio));
     table_.set_default_interaction(0.5, 0.5, 0.0);
-    const auto pair = [&](material_id a, material_id b, double e, double mu, double mu_r, double gamma) {
-      interaction v;
-      v.restitution = e;
-      v.static_friction = mu;
-      v.rolling_friction = mu_r;
-      v.surface_energy = gamma;
-      table_.set_pair(a, b, v);
-    };
-    // The straw's own pairs as the compression test has them (no rolling friction between its
-    // spheres: the bonds carry it), the straw on steel (the bin's walls) from Table 1.
-    pair(skin_, skin_, sm.skin_skin.restitution, sm.skin_skin.static_friction, 0.0, 0.0);
-    pair(skin_, pulp_, sm.skin_pulp.restitution, sm.skin_pulp.static_friction, 0.0, 0.0);
-    pair(pulp_, pulp_, sm.pulp_pulp.restitution, sm.pulp_pulp.static_friction, 0.0, 0.0);
-    pair(skin_, steel_, sm.skin_steel.restitution, sm.skin_steel.static_friction, sm.skin_steel.rolling_friction, 0.0);
-    pair(pulp_, steel_, sm.pulp_steel.restitution, sm.pulp_steel.static_friction, sm.pulp_steel.rolling_friction, 0.0);
-    pair(soil_, soil_, so.restitution, so.static_friction, so.rolling_friction, so.surface_energy);
-    pair(soil_, steel_, so.steel_restitution, so.steel_static_friction, so.steel_rolling_friction,
-         so.steel_surface_energy);
-    const straw_soil_contact& ss = setup_.skin_soil;
-    const straw_soil_contact& ps = setup_.pulp_soil ? *setup_.pulp_soil : setup_.skin_soil;
-    pair(skin_, soil_, ss.restitution, ss.static_friction, ss.rolling_friction, ss.surface_energy);
-    pair(pulp_, soil_, ps.restitution, ps.static_friction, ps.rolling_friction, ps.surface_energy);
+    set_pair_coefficients(table_, soil_, soil_, so.restitution, so.static_friction, so.rolling_friction,
+                          so.surface_energy);
+    set_pair_coefficients(table_, soil_, steel_, so.steel_restitution, so.steel_static_friction,
+                          so.steel_rolling_friction, so.steel_surface_energy);
+    set_straw_pairs(table_, skin_, pulp_, soil_, steel_, sm, setup_.skin_soil, setup_.pulp_soil);
   }
 
   /// Families 0-2: the straw's (skin_skin, skin_pulp, pulp_pulp); 3: soil_soil. A rigid straw's

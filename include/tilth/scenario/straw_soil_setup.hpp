@@ -33,6 +33,38 @@ struct straw_soil_contact {
   }
 };
 
+/// One pair's coefficients in a table.
+inline void set_pair_coefficients(material_table& t, material_id a, material_id b, double restitution,
+                                  double static_friction, double rolling_friction, double surface_energy) {
+  interaction v;
+  v.restitution = restitution;
+  v.static_friction = static_friction;
+  v.rolling_friction = rolling_friction;
+  v.surface_energy = surface_energy;
+  t.set_pair(a, b, v);
+}
+
+/// The straw's pairs in a table that also holds the soil and the steel: the straw's own pairs as
+/// the compression test has them (no rolling friction between its spheres: the bonds carry it),
+/// the straw on steel from the study's Table 1, skin-soil and pulp-soil from the straw-soil
+/// contact (pulp-soil the skin's unless given). Shared by every scene with straw and soil.
+inline void set_straw_pairs(material_table& t, material_id skin, material_id pulp, material_id soil, material_id steel,
+                            const straw_material_parameters& sm, const straw_soil_contact& skin_soil,
+                            const std::optional<straw_soil_contact>& pulp_soil) {
+  const auto pair = [&](material_id a, material_id b, double e, double mu, double mu_r, double gamma) {
+    set_pair_coefficients(t, a, b, e, mu, mu_r, gamma);
+  };
+  pair(skin, skin, sm.skin_skin.restitution, sm.skin_skin.static_friction, 0.0, 0.0);
+  pair(skin, pulp, sm.skin_pulp.restitution, sm.skin_pulp.static_friction, 0.0, 0.0);
+  pair(pulp, pulp, sm.pulp_pulp.restitution, sm.pulp_pulp.static_friction, 0.0, 0.0);
+  pair(skin, steel, sm.skin_steel.restitution, sm.skin_steel.static_friction, sm.skin_steel.rolling_friction, 0.0);
+  pair(pulp, steel, sm.pulp_steel.restitution, sm.pulp_steel.static_friction, sm.pulp_steel.rolling_friction, 0.0);
+  const straw_soil_contact& ps = pulp_soil ? *pulp_soil : skin_soil;
+  pair(skin, soil, skin_soil.restitution, skin_soil.static_friction, skin_soil.rolling_friction,
+       skin_soil.surface_energy);
+  pair(pulp, soil, ps.restitution, ps.static_friction, ps.rolling_friction, ps.surface_energy);
+}
+
 /// A point of the bed's floor profile, in the x-z plane.
 struct profile_point {
   double x = 0.0, z = 0.0;

@@ -15,10 +15,11 @@ struct soil_shear_point {
   double normal_stress = 0.0;  ///< Pa, the lid's
   double lid_height = 0.0;     ///< m above the floor (dilation)
   std::size_t intact_bonds = 0;
+  std::size_t straw_intact_bonds = 0;  ///< of a composite sample's straw (0 for the soil alone)
 
   template <class Archive>
   void checkpoint(Archive& a) {
-    a(time, displacement, shear_stress, normal_stress, lid_height, intact_bonds);
+    a(time, displacement, shear_stress, normal_stress, lid_height, intact_bonds, straw_intact_bonds);
   }
 };
 

@@ -11,6 +11,7 @@
 // convention; the overlap of the boxes shrinks as they part, by 2 x displacement / (pi R) to
 // first order: 6 % at 6 mm in the 61.8 mm ring).
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -18,6 +19,7 @@
 #include <limits>
 #include <memory>
 #include <numbers>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -33,11 +35,54 @@
 #include "tilth/io/checkpoint.hpp"
 #include "tilth/neighbour/linked_cell.hpp"
 #include "tilth/neighbour/verlet_list.hpp"
+#include "tilth/scenario/straw_soil_setup.hpp"
 #include "tilth/simulation.hpp"
 #include "tilth/soil/shear_strength.hpp"
 #include "tilth/soil/soil_model.hpp"
 
 namespace tilth {
+
+/// Straw pieces mixed into the sample: the composite direct shear (docs/direct-shear.md). Each
+/// piece is a segment of the bonded two-material straw model (straw/straw_segment.hpp; one
+/// layout for all), placed at random among the soil particles with a random orientation, clear
+/// of the other pieces' contact radii, and bonded where it is placed,
+/// before the raining in; the soil's bonds form later, once consolidated; no bond joins straw
+/// and soil. The study gives the straw in the box as 550 bonds, not its pieces: the default piece
+/// is the smallest of the model's cross-section whose pulp packs at the model's solid fraction
+/// (11 mm across, 6 mm long: about 710 bonds), one piece.
+struct shear_box_straw {
+  straw_geometry piece = [] {
+    straw_geometry g;
+    g.outer_diameter = 11e-3;
+    g.length = 6e-3;
+    return g;
+  }();
+  straw_bond_parameters bonds;
+  straw_material_parameters materials;
+  /// The study's chosen straw-soil values (restitution 0.2, static 0.25, rolling 0.1; Xu et al.
+  /// 2024, §5); tilth-calibrate-contact's when a pipeline passes them on.
+  straw_soil_contact skin_soil{0.2, 0.25, 0.1, 0.0};
+  std::optional<straw_soil_contact> pulp_soil;  ///< none: the skin-soil values
+  int pieces = 1;
+  /// Where the pieces go in the loose column the sample rains in from: at random points and
+  /// orientations (`random`), or lying flat at half its height, axis at a random angle in the
+  /// horizontal (`across_shear_plane`): the column settles evenly, so half the material below
+  /// them puts them at about half the sample's height, where the boxes part (docs/direct-shear.md).
+  enum class placement { random, across_shear_plane };
+  placement where = placement::random;
+  /// The step: at most the stiffest bond's period over this (the straw compression's converged
+  /// resolution, docs/straw-model.md).
+  double steps_per_bond_period = 40.0;
+
+  void validate() const {
+    piece.validate();
+    skin_soil.validate("skin-soil");
+    if (pulp_soil) pulp_soil->validate("pulp-soil");
+    if (pieces < 1 || pieces > 1000) throw parameter_error("straw pieces", pieces, "[1, 1000]");
+    if (!(steps_per_bond_period >= 10.0 && steps_per_bond_period <= 1e4))
+      throw parameter_error("steps per bond period", steps_per_bond_period, "[10, 1e4]");
+  }
+};
 
 struct soil_shear_setup {
   soil_parameters soil;
@@ -93,12 +138,25 @@ struct soil_shear_setup {
   /// or without one the stress at 4 mm, of a 6 mm travel in the 61.8 mm ring).
   double strength_displacement = 4e-3;      ///< m
   double smoothing_displacement = 0.25e-3;  ///< m (the raw stress carries the particles' rattle)
+  std::optional<shear_box_straw> straw;     ///< none: the soil alone
   int threads = 1;
   std::uint64_t seed = 1;
 
   void validate() const {
     soil.validate();
     particles.validate();
+    if (straw) {
+      straw->validate();
+      if (straw->piece.contact_radius_multiplier != soil.contact_radius_multiplier)
+        throw parameter_error(
+            "straw contact radius multiplier", straw->piece.contact_radius_multiplier,
+            "the soil's (" + detail::format_number(soil.contact_radius_multiplier) + "): one bond model forms both");
+      const double across = std::hypot(straw->piece.outer_diameter, straw->piece.length);
+      if (!(across < 0.5 * ring_diameter))
+        throw parameter_error("straw piece size", across,
+                              "(0, " + detail::format_number(0.5 * ring_diameter) +
+                                  ") m across (diameter and length): less than the ring's radius");
+    }
     check::positive("ring diameter", ring_diameter);
     check::positive("ring height", ring_height);
     if (!(normal_stress > 0.0)) throw parameter_error("normal stress", normal_stress, "(0, inf) Pa");
@@ -156,6 +214,42 @@ class soil_shear_rig {
   explicit soil_shear_rig(const soil_shear_setup& s) : setup_(s), maker_(s.particles, s.soil.density) {
     s.validate();
     materials_ = make_soil_materials(s.soil);
+    std::vector<straw_layout> pieces;  // the straw's, before the soil's count: their volume is taken from it
+    if (s.straw) {
+      const straw_material_parameters& sm = s.straw->materials;
+      skin_ = materials_.table.add(
+          material::from_shear_modulus("skin", sm.skin.density, sm.skin.shear_modulus, sm.skin.poisson_ratio));
+      pulp_ = materials_.table.add(
+          material::from_shear_modulus("pulp", sm.pulp.density, sm.pulp.shear_modulus, sm.pulp.poisson_ratio));
+      set_straw_pairs(materials_.table, skin_, pulp_, materials_.soil, materials_.steel, sm, s.straw->skin_soil,
+                      s.straw->pulp_soil);
+      // One layout, turned at random for each piece: its pulp from the first of ten seeds from
+      // piece.seed whose growth packs (a small cross-section can jam at the model's solid
+      // fraction; a jammed packing throws).
+      std::optional<straw_layout> layout;
+      for (std::uint64_t attempt = 0; attempt < 10 && !layout; ++attempt) {
+        straw_geometry g = s.straw->piece;
+        g.seed += attempt;
+        try {
+          layout = build_straw_layout(g);
+        } catch (const parameter_error&) {
+          continue;
+        }
+        layout_seed_ = g.seed;
+      }
+      if (!layout)
+        throw parameter_error("straw piece diameter", s.straw->piece.outer_diameter,
+                              "a cross-section whose pulp packs at its solid fraction (ten seeds from " +
+                                  std::to_string(s.straw->piece.seed) + " jammed): a larger diameter or length");
+      for (int k = 0; k < s.straw->pieces; ++k) {
+        pieces.push_back(*layout);
+        for (const straw_sphere& x : pieces.back().spheres) {
+          const double v = 4.0 / 3.0 * std::numbers::pi * std::pow(x.radius, 3);
+          straw_volume_ += v;
+          straw_mass_ += v * (x.kind == straw_sphere_kind::skin ? sm.skin.density : sm.pulp.density);
+        }
+      }
+    }
     const double R = 0.5 * s.ring_diameter, H = s.ring_height;
     area_ = std::numbers::pi * R * R;
     // The particles: as many as fill the ring at the solid fraction.
@@ -166,7 +260,11 @@ class soil_shear_rig {
       for (const auto& p : trial) volume += maker_.make(p).mass.volume;
       mean_volume = volume / 1000.0;
     }
-    const auto count = static_cast<std::size_t>(std::ceil(s.solid_fraction * area_ * H / mean_volume));
+    const auto count =
+        static_cast<std::size_t>(std::ceil(std::max(0.0, s.solid_fraction * area_ * H - straw_volume_) / mean_volume));
+    if (count == 0)
+      throw parameter_error("straw pieces", s.straw->pieces,
+                            "fewer: the straw fills the ring's solid volume, and no soil is left");
     particles_ = maker_.draw(count, s.seed);
     std::vector<soil_clump_type> clumps;
     clumps.reserve(count);
@@ -176,6 +274,7 @@ class soil_shear_rig {
       largest_member = std::max(largest_member, clumps.back().shape.members[0].radius);
       solid_volume_ += clumps.back().mass.volume;
     }
+    solid_volume_ += straw_volume_;
     // A loose column to rain in from: random placement reaches about 0.2 for these shapes.
     const double reach = maker_.largest_reach();
     column_height_ = std::max(2.0 * H, s.solid_fraction / 0.2 * H);
@@ -191,11 +290,60 @@ class soil_shear_rig {
     bond_settings formation;
     formation.formation_time = 1e30;  // formed by consolidate(), once the lid holds the stress
     formation.contact_radius_multiplier = s.soil.contact_radius_multiplier;
-    parallel_bonds bonds(make_soil_bonds(materials_, s.soil), formation);
+    bond_table bond_families = make_soil_bonds(materials_, s.soil);                     // family 0: soil-soil
+    if (s.straw) set_straw_bond_families(bond_families, skin_, pulp_, s.straw->bonds);  // 1-3: the straw's
+    parallel_bonds bonds(std::move(bond_families), formation);
     law_type law;
     law.rolling().integration = s.rolling_integration;
     sim_ = std::make_unique<simulation_type>(materials_.table, settings, law,
                                              verlet_list<linked_cell>(0.2 * largest_member), std::move(bonds));
+    // The straw first (the largest bodies find room more easily in an empty column), each
+    // piece at a random point and orientation clear of the others: clear of their contact radii
+    // too, so that no bond forms between two pieces.
+    std::vector<std::pair<vec3, double>> straw_placed;  // centre, radius: added after the soil
+    std::vector<straw_sphere_kind> straw_kind;
+    const double multiplier = s.soil.contact_radius_multiplier;
+    for (const straw_layout& piece : pieces) {
+      vec3 com = vec3::Zero();
+      double mass = 0.0;
+      for (const straw_sphere& x : piece.spheres) {
+        const double m = std::pow(x.radius, 3) * (x.kind == straw_sphere_kind::skin ? s.straw->materials.skin.density
+                                                                                    : s.straw->materials.pulp.density);
+        com += m * x.position;
+        mass += m;
+      }
+      com /= mass;
+      double extent = 0.0;
+      for (const straw_sphere& x : piece.spheres) extent = std::max(extent, (x.position - com).norm() + x.radius);
+      random_stream& random = filler.random();
+      bool placed = false;
+      for (int attempt = 0; attempt < 20000 && !placed; ++attempt) {
+        Eigen::Quaterniond q = random_orientation(random);
+        vec3 x;
+        if (!column.sample(random, extent, x)) break;
+        if (s.straw->where == shear_box_straw::placement::across_shear_plane) {
+          // The axis (the layout's z) horizontal, at a random angle about the vertical.
+          const double angle = random.uniform(0.0, 2.0 * std::numbers::pi);
+          q = Eigen::AngleAxisd(angle, vec3::UnitZ()) * Eigen::AngleAxisd(0.5 * std::numbers::pi, vec3::UnitX());
+          x.z() = 0.5 * column_height_;  // x, y as sampled: within the ring by the piece's extent
+        }
+        placed = std::all_of(piece.spheres.begin(), piece.spheres.end(), [&](const straw_sphere& b) {
+          const vec3 at = x + q * (b.position - com);
+          return filler.free_at(at, b.radius) &&
+                 std::all_of(straw_placed.begin(), straw_placed.end(),
+                             [&](const auto& o) { return (at - o.first).norm() > multiplier * (b.radius + o.second); });
+        });
+        if (!placed) continue;
+        for (const straw_sphere& b : piece.spheres) {
+          straw_placed.emplace_back(x + q * (b.position - com), b.radius);
+          straw_kind.push_back(b.kind);
+          filler.add(x + q * (b.position - com), b.radius);
+        }
+      }
+      if (!placed)
+        throw parameter_error("straw pieces", s.straw->pieces, "placeable in the loose column (fewer or smaller)");
+    }
+    straw_spheres_ = straw_placed.size();
     for (const soil_clump_type& c : clumps) {
       const auto placed = place_clump(c, column, filler, [](const vec3&, double) { return true; });
       if (!placed)
@@ -231,8 +379,24 @@ class soil_shear_rig {
     face.outer_radius = R + s.shear_displacement + 2.0 * reach;
     upper_face_ = sim_->add_annulus(face, materials_.steel);
     lower_face_ = sim_->add_annulus(face, materials_.steel, motion);
+    // The step: time_step_fraction of the soil's stable limit (where its JKR contacts settle);
+    // with straw, at most the stable limit of the contacts with it and its stiffest bond's
+    // period over steps_per_bond_period (the straw compression's converged resolution): the
+    // straw_soil_rig's rule. The straw's spheres come after the soil's, so that the soil's
+    // limit is found alone.
+    double preparation = s.time_step_fraction * sim_->stable_time_step();
+    if (s.straw) {
+      first_straw_id_ = sim_->particles().size();
+      for (std::size_t k = 0; k < straw_placed.size(); ++k)
+        sim_->add_sphere(
+            {straw_placed[k].first, straw_placed[k].second, straw_kind[k] == straw_sphere_kind::skin ? skin_ : pulp_});
+      preparation = std::min(preparation, sim_->stable_time_step());
+      // The straw bonds where it lies, stress-free.
+      sim_->bonds().form_now(*sim_, {1, 2, 3});
+      preparation = std::min(preparation, sim_->bonds().shortest_period() / s.straw->steps_per_bond_period);
+    }
     const double stable = sim_->stable_time_step();
-    dt_ = s.time_step > 0.0 ? s.time_step : s.time_step_fraction * stable;
+    dt_ = s.time_step > 0.0 ? s.time_step : preparation;
     if (dt_ > stable)
       throw parameter_error("time step", dt_, "(0, " + detail::format_number(stable) + "] s: the stable limit");
     sim_->set_time_step(dt_);
@@ -432,6 +596,10 @@ class soil_shear_rig {
       p.normal_stress = -s.wall_force(lid_).dot(s.walls()[lid_].normal) / area_;
       p.lid_height = lid_height();
       p.intact_bonds = s.bonds().intact_count();
+      p.straw_intact_bonds = straw_bonds_intact();
+      if (setup_.straw)
+        for (std::size_t f = 0; f < 3; ++f)
+          straw_strength_used_[f] = std::max(straw_strength_used_[f], s.bonds().strength_used(straw_families[f]));
       curve.push_back(p);
       check_agitation("shear");
       progress(p.time / duration);
@@ -455,6 +623,8 @@ class soil_shear_rig {
   [[nodiscard]] std::uint64_t mode_searches() const noexcept { return mode_searches_; }
   [[nodiscard]] std::uint64_t mode_iterations() const noexcept { return mode_iterations_; }
   [[nodiscard]] double area() const noexcept { return area_; }
+  /// The simulation's time when the shear began (s; meaningful once shear() has started).
+  [[nodiscard]] double shear_start_time() const noexcept { return shear_.start; }
   [[nodiscard]] double settled_height() const noexcept { return settled_height_; }
   [[nodiscard]] double consolidated_height() const noexcept { return consolidated_height_; }
   /// The fastest sphere speed seen at the end of the consolidation and at the curve's points (m/s).
@@ -472,7 +642,42 @@ class soil_shear_rig {
   [[nodiscard]] double lid_height() const { return sim_->walls()[lid_].point.z(); }
   /// Solid volume of the particles over the ring's volume up to the lid.
   [[nodiscard]] double solid_fraction() const { return solid_volume_ / (area_ * lid_height()); }
-  [[nodiscard]] double bulk_density() const { return solid_fraction() * setup_.soil.density; }
+  [[nodiscard]] double bulk_density() const {
+    if (!setup_.straw) return solid_fraction() * setup_.soil.density;
+    return ((solid_volume_ - straw_volume_) * setup_.soil.density + straw_mass_) / (area_ * lid_height());
+  }
+
+  // ---- the straw (a composite sample; none, zero or false for the soil alone) ----
+  [[nodiscard]] bool has_straw() const noexcept { return setup_.straw.has_value(); }
+  /// Bond families: 0 soil-soil, 1 skin-skin, 2 skin-pulp, 3 pulp-pulp.
+  static constexpr int soil_family = 0;
+  static constexpr std::array<int, 3> straw_families{1, 2, 3};
+  [[nodiscard]] bool is_straw(material_id m) const noexcept { return setup_.straw && (m == skin_ || m == pulp_); }
+  [[nodiscard]] material_id skin_material() const noexcept { return skin_; }
+  [[nodiscard]] material_id pulp_material() const noexcept { return pulp_; }
+  [[nodiscard]] std::size_t straw_spheres() const noexcept { return straw_spheres_; }
+  /// The stable id of the first straw sphere: piece k holds the ids from first + k n to first +
+  /// (k + 1) n - 1, n its spheres (they are added after the soil, piece by piece).
+  [[nodiscard]] std::size_t first_straw_id() const noexcept { return first_straw_id_; }
+  /// The seed of the pieces' pulp (the first of piece.seed, piece.seed + 1, ... that packed).
+  [[nodiscard]] std::uint64_t straw_layout_seed() const noexcept { return layout_seed_; }
+  [[nodiscard]] double straw_mass() const noexcept { return straw_mass_; }
+  [[nodiscard]] double straw_volume() const noexcept { return straw_volume_; }
+  [[nodiscard]] std::size_t straw_bonds_intact() const {
+    std::size_t n = 0;
+    if (setup_.straw)
+      for (const int f : straw_families) n += sim_->bonds().intact_count(f);
+    return n;
+  }
+  /// The largest share of its strength a straw bond of each family (skin-skin, skin-pulp,
+  /// pulp-pulp) carried at the shear's curve points (1 breaks it; parallel_bonds::strength_used).
+  [[nodiscard]] const std::array<double, 3>& straw_strength_used() const noexcept { return straw_strength_used_; }
+  [[nodiscard]] std::size_t straw_bonds_formed() const {
+    std::size_t n = 0;
+    if (setup_.straw)
+      for (const int f : straw_families) n += sim_->bonds().formed_count(f);
+    return n;
+  }
 
  private:
   /// The shear's loop state (a checkpoint carries it).
@@ -487,7 +692,7 @@ class soil_shear_rig {
     a(stage_, dt_, settled_height_, consolidated_height_, bed_stiffness_, fastest_speed_, fastest_where_);
     a(consolidated_mode_, sheared_mode_, mode_shape_, shear_steps_, largest_step_over_critical_, mode_searches_);
     a(mode_iterations_, consolidation_held_, *shear_start_);
-    a(shear_.start, shear_.next_record, shear_.next_search, shear_.curve);
+    a(shear_.start, shear_.next_record, shear_.next_search, shear_.curve, straw_strength_used_);
   }
 
   /// The step of the loaded phases from the stiffest mode as the contacts stand:
@@ -562,6 +767,12 @@ class soil_shear_rig {
   std::shared_ptr<double> shear_start_;
   std::size_t floor_ = 0, lid_ = 0, lower_ring_ = 0, upper_ring_ = 0, upper_face_ = 0, lower_face_ = 0;
   double area_ = 0.0, solid_volume_ = 0.0, column_height_ = 0.0, dt_ = 0.0;
+  material_id skin_ = 0, pulp_ = 0;
+  std::size_t straw_spheres_ = 0;
+  std::uint64_t layout_seed_ = 0;
+  std::size_t first_straw_id_ = 0;
+  std::array<double, 3> straw_strength_used_{};
+  double straw_volume_ = 0.0, straw_mass_ = 0.0;
   double settled_height_ = 0.0, consolidated_height_ = 0.0, bed_stiffness_ = 0.0, fastest_speed_ = 0.0;
   engine::stiffest_mode consolidated_mode_, sheared_mode_;
   engine::mode_shape mode_shape_;

@@ -67,12 +67,6 @@ inline bool predicted_vs_actual_plot(const Eigen::VectorXd& actual, const Eigen:
   return plot_png(png, script.str());
 }
 
-/// The viridis colour map at nine stops (matplotlib's table at 0, 1/8, ..., 1).
-inline const char* viridis_palette() {
-  return "set palette defined (0 '#440154', 1 '#472d7b', 2 '#3b528b', 3 '#2c728e', 4 '#21918c', 5 '#28ae80', "
-         "6 '#5ec962', 7 '#addc30', 8 '#fde725')\n";
-}
-
 /// A label as a gnuplot string expression, broken into two lines at the space nearest its middle
 /// when it is longer than `width` characters (a map's y label is shorter than its text).
 inline std::string two_line_label(const std::string& label, std::size_t width = 40) {

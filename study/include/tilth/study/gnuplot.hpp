@@ -90,6 +90,12 @@ inline std::string gnuplot_datablock(std::string_view name, std::string_view row
   return block + "EOD\n";
 }
 
+/// The viridis colour map at nine stops (matplotlib's table at 0, 1/8, ..., 1).
+inline const char* viridis_palette() {
+  return "set palette defined (0 '#440154', 1 '#472d7b', 2 '#3b528b', 3 '#2c728e', 4 '#21918c', 5 '#28ae80', "
+         "6 '#5ec962', 7 '#addc30', 8 '#fde725')\n";
+}
+
 /// Runs a gnuplot script; the PNG is drawn to a temporary and renamed, like every output file.
 inline bool plot_png(const std::filesystem::path& png, const std::string& script_body) {
   std::filesystem::path partial = png;
