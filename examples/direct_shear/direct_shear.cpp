@@ -130,7 +130,7 @@ int run(int argc, char** argv) {
                        {"study_intact_fraction_after_shear",
                         study.is_null() ? json(nullptr) : json(study.get<double>() / study_bonds_formed)}});
       if (k > 0 && stresses_kpa[k] > stresses_kpa[k - 1] &&
-          !(after <= results[k - 1]["straw"]["bonds_intact_after_shear"].get<double>()))
+          !(after < results[k - 1]["straw"]["bonds_intact_after_shear"].get<double>()))  // strictly, as the study
         fewer_at_higher = false;
       if (!no_soil) {
         const json& soil = results[composite_runs + k];
@@ -210,7 +210,8 @@ int run(int argc, char** argv) {
       const auto label = [](const json& fit) {
         std::ostringstream t;
         t.precision(3);
-        t << "c = " << fit["cohesion_Pa"].get<double>() * 1e-3 << " kPa, phi = " << fit["friction_angle_deg"].get<double>()
+        t << "c = " << fit["cohesion_Pa"].get<double>() * 1e-3
+          << " kPa, phi = " << fit["friction_angle_deg"].get<double>()
           << " deg, R2 = " << fit["r_squared"].get<double>();
         return t.str();
       };
@@ -218,11 +219,12 @@ int run(int argc, char** argv) {
          << "set xrange [0:*]\nset yrange [0:*]\nset title 'Mohr-Coulomb lines'\n$composite << EOD\n";
       for (std::size_t k = 0; k < loads; ++k) mc << sigma[k] * 1e-3 << ' ' << tau[k] * 1e-3 << '\n';
       mc << "EOD\n$soil << EOD\n";
-      for (std::size_t k = 0; k < soil_sigma.size(); ++k) mc << soil_sigma[k] * 1e-3 << ' ' << soil_tau[k] * 1e-3 << '\n';
+      for (std::size_t k = 0; k < soil_sigma.size(); ++k)
+        mc << soil_sigma[k] * 1e-3 << ' ' << soil_tau[k] * 1e-3 << '\n';
       if (soil_sigma.empty()) mc << "NaN NaN\n";
       mc << "EOD\nplot $composite using 1:2 with points pt 7 ps 1.5 lc rgb '#21918c' title 'with straw', "
-         << line(summary["mohr_coulomb"]) << " with lines lw 2 lc rgb '#21918c' title '" << label(summary["mohr_coulomb"])
-         << "'";
+         << line(summary["mohr_coulomb"]) << " with lines lw 2 lc rgb '#21918c' title '"
+         << label(summary["mohr_coulomb"]) << "'";
       if (summary.contains("soil_mohr_coulomb"))
         mc << ", $soil using 1:2 with points pt 5 ps 1.3 lc rgb '#440154' title 'soil alone', "
            << line(summary["soil_mohr_coulomb"]) << " with lines lw 2 dt 2 lc rgb '#440154' title '"
@@ -236,7 +238,8 @@ int run(int argc, char** argv) {
           "set title 'straw bonds in the shear; points: the study (of 550) after its shear'\n$study << EOD\n";
     for (std::size_t k = 0; k < loads; ++k) {
       const json s = study_after(stresses_kpa[k] * 1e3);
-      if (!s.is_null()) bp << o.setup.shear_displacement * 1e3 << ' ' << s.get<double>() / study_bonds_formed << ' ' << k << '\n';
+      if (!s.is_null())
+        bp << o.setup.shear_displacement * 1e3 << ' ' << s.get<double>() / study_bonds_formed << ' ' << k << '\n';
     }
     bp << "NaN NaN 0\nEOD\nplot ";
     for (std::size_t k = 0; k < loads; ++k) {

@@ -62,13 +62,14 @@ inline std::string settings_key(const tilth::soil_shear_setup& s) {
     const auto& g = w.piece;
     const auto& b = w.bonds;
     const auto& sm = w.materials;
-    k << " | straw " << w.pieces << ' ' << static_cast<int>(w.where) << ' ' << w.steps_per_bond_period << ' ' << g.outer_diameter << ' ' << g.length << ' '
-      << g.skin_radius << ' ' << g.skin_spacing << ' ' << g.staggered_rings << ' ' << g.pulp_large_radius << ' '
-      << g.pulp_small_radius << ' ' << g.pulp_solid_fraction << ' ' << g.pulp_large_share << ' ' << g.pulp_gap << ' '
-      << g.contact_radius_multiplier << ' ' << g.seed << " |";
+    k << " | straw " << w.pieces << ' ' << static_cast<int>(w.where) << ' ' << w.steps_per_bond_period << ' '
+      << g.outer_diameter << ' ' << g.length << ' ' << g.skin_radius << ' ' << g.skin_spacing << ' '
+      << g.staggered_rings << ' ' << g.pulp_large_radius << ' ' << g.pulp_small_radius << ' ' << g.pulp_solid_fraction
+      << ' ' << g.pulp_large_share << ' ' << g.pulp_gap << ' ' << g.contact_radius_multiplier << ' ' << g.seed << " |";
     for (double x : {b.A1, b.B1, b.C1, b.D1, b.A2, b.B2, b.C2, b.D2, b.A3, b.B3, b.C3, b.D3}) k << ' ' << x;
     k << " |";
-    for (const auto* x : {&sm.skin, &sm.pulp, &sm.steel}) k << ' ' << x->density << ' ' << x->poisson_ratio << ' ' << x->shear_modulus;
+    for (const auto* x : {&sm.skin, &sm.pulp, &sm.steel})
+      k << ' ' << x->density << ' ' << x->poisson_ratio << ' ' << x->shear_modulus;
     for (const auto* x : {&sm.skin_steel, &sm.pulp_steel, &sm.skin_skin, &sm.pulp_pulp, &sm.skin_pulp})
       k << ' ' << x->restitution << ' ' << x->static_friction << ' ' << x->rolling_friction;
     const auto contact = [&](const tilth::straw_soil_contact& c) {
@@ -100,8 +101,8 @@ struct shear_profile {
   double band_centre = 0.0, band_thickness = 0.0;  ///< m: where the ratio crosses 0.5; from 0.9 to 0.1
 };
 
-inline shear_profile profile_of(const std::vector<tilth::vec3>& before, const std::vector<tilth::vec3>& after, double top,
-                         double travel) {
+inline shear_profile profile_of(const std::vector<tilth::vec3>& before, const std::vector<tilth::vec3>& after,
+                                double top, double travel) {
   shear_profile p;
   const double bin = 1e-3;
   const auto bins = static_cast<std::size_t>(std::ceil(top / bin));
@@ -193,7 +194,8 @@ inline void write_straw_vtk(const fs::path& path, tilth::soil_shear_rig& rig, co
     out << "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
         << "<PolyData><Piece NumberOfPoints=\"" << spheres.size() << "\" NumberOfVerts=\"" << spheres.size() << "\">\n"
         << "<Points><DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
-    for (std::size_t i : spheres) out << p.position[i].x() << ' ' << p.position[i].y() << ' ' << p.position[i].z() << '\n';
+    for (std::size_t i : spheres)
+      out << p.position[i].x() << ' ' << p.position[i].y() << ' ' << p.position[i].z() << '\n';
     out << "</DataArray></Points>\n<PointData Scalars=\"radius\">\n<DataArray type=\"Float64\" Name=\"radius\" "
            "format=\"ascii\">\n";
     for (std::size_t i : spheres) out << p.radius[i] << '\n';
@@ -254,7 +256,7 @@ inline void plot_straw(const fs::path& png, tilth::soil_shear_rig& rig, const st
 /// the consolidation, and every checkpoint_every seconds of wall time during the shear; started
 /// again it goes on from there (docs/checkpoints.md).
 inline json run_load(const tilth::soil_shear_setup& s, const fs::path& dir, bool vtk, double checkpoint_every,
-              std::atomic<double>& progress) {
+                     std::atomic<double>& progress) {
   const std::string key = settings_key(s);
   using member = tilth::study::stored_member;
   // A damaged or different file: run again. The members the summary reads must be there.
@@ -397,7 +399,8 @@ inline json run_load(const tilth::soil_shear_setup& s, const fs::path& dir, bool
     }
     std::size_t tension = 0, shear_breaks = 0;
     for (const auto& e : sim.bonds().break_events())
-      if (e.family != tilth::soil_shear_rig::soil_family) (e.mode == tilth::bond_failure::tension ? tension : shear_breaks)++;
+      if (e.family != tilth::soil_shear_rig::soil_family)
+        (e.mode == tilth::bond_failure::tension ? tension : shear_breaks)++;
     straw["pieces"] = s.straw->pieces;
     straw["placement"] =
         s.straw->where == tilth::shear_box_straw::placement::random ? "random" : "across the shear plane";
@@ -405,9 +408,10 @@ inline json run_load(const tilth::soil_shear_setup& s, const fs::path& dir, bool
     straw["piece_length_m"] = s.straw->piece.length;
     straw["spheres"] = rig.straw_spheres();
     straw["mass_kg"] = rig.straw_mass();
-    straw["mass_fraction"] = rig.straw_mass() / (rig.straw_mass() + (rig.solid_fraction() * rig.area() *
-                                                                     rig.lid_height() - rig.straw_volume()) *
-                                                                        s.soil.density);
+    straw["mass_fraction"] =
+        rig.straw_mass() /
+        (rig.straw_mass() +
+         (rig.solid_fraction() * rig.area() * rig.lid_height() - rig.straw_volume()) * s.soil.density);
     straw["bonds_formed"] = rig.straw_bonds_formed();
     straw["bonds_intact_settled"] = kept.straw_bonds_settled;
     straw["bonds_intact_before_shear"] = kept.straw_bonds_before;
@@ -570,14 +574,16 @@ inline void add_shear_options(CLI::App& app, shear_program_options& o) {
   app.add_option("--critical-step-fraction", o.setup.critical_step_fraction,
                  "step of the loaded phases / the critical step of the contacts' stiffest mode, found every ms "
                  "(default 0.5: converged within 1 %, docs/soil-model.md)");
-  app.add_option("--dt", o.setup.time_step, "step of the raining in (s; default: --time-step-fraction of the stable limit)");
+  app.add_option("--dt", o.setup.time_step,
+                 "step of the raining in (s; default: --time-step-fraction of the stable limit)");
   app.add_option("--hold-time", o.setup.hold_time,
                  "time the lid must hold the stress before the bonds form (s; default 0.02)");
   app.add_option("--member-radius-fraction", o.setup.particles.member_radius_fraction,
                  "clump member radius / radial size (default 0.4; 0.15-0.4)");
   app.add_flag("--radial-size-is-diameter", o.setup.particles.radial_size_is_diameter,
                "read the study's radial size 2.2-3.0 mm as a diameter (default: a radius)");
-  app.add_flag("--single-size", o.setup.particles.single_size, "every particle at the middle size (default: uniform range)");
+  app.add_flag("--single-size", o.setup.particles.single_size,
+               "every particle at the middle size (default: uniform range)");
   app.add_option("--surface-energy", o.setup.soil.surface_energy, "soil JKR surface energy (J/m^2; default 4.436)");
   app.add_option("--shear-modulus", o.setup.soil.shear_modulus, "soil shear modulus (Pa; default 2.73e6)");
   app.add_option("--seed", o.setup.seed, "seed of the particles and their placement (default 1)");
