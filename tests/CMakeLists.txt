@@ -206,12 +206,14 @@ if(TILTH_BUILD_EXAMPLES)
                    "-DRESUMED=loads/0/resumed_from/step;loads/1/resumed_from/step"
                    -DEARLIEST=4 -DLATEST=5 -P ${CMAKE_CURRENT_SOURCE_DIR}/programs/kill_and_resume.cmake)
   # The composite: one reduced load, killed mid-run; the straw's bonds and the strength as uninterrupted.
+  # Its settling (the first checkpoint) takes ~10 s on one core, so the kills come at 10-12 s,
+  # and 8 mm of travel (~2 min) outlasts five of them.
   add_test(NAME program.kill-and-resume.direct-shear
-           COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:tilth-direct-shear>;--ring-diameter;0.03;--ring-height;0.014;--normal-stress;50;--shear-displacement;0.003;--strength-displacement;0.002;--no-soil;--jobs;1;--checkpoint-every;1;--no-vtk;--quiet;--out;@OUT@"
+           COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:tilth-direct-shear>;--ring-diameter;0.03;--ring-height;0.014;--normal-stress;50;--shear-displacement;0.008;--strength-displacement;0.002;--no-soil;--jobs;1;--checkpoint-every;1;--no-vtk;--quiet;--out;@OUT@"
                    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/kill-direct-shear -DRESULT=summary.json
                    "-DFIELDS=loads/0/shear_strength_Pa;loads/0/steps;straw_bonds/0/intact_after_shear;loads/0/straw/largest_displacement_m"
                    "-DRESUMED=loads/0/resumed_from/step"
-                   -DEARLIEST=4 -DLATEST=5 -P ${CMAKE_CURRENT_SOURCE_DIR}/programs/kill_and_resume.cmake)
+                   -DEARLIEST=10 -DLATEST=12 -P ${CMAKE_CURRENT_SOURCE_DIR}/programs/kill_and_resume.cmake)
   # Checkpointed runs (docs/checkpoints.md) go on from their last checkpoint and keep their
   # progress across kills, so the kills come early and the work is long enough that five land
   # before it ends: the soil shear runs ~21 s on 2 cores (8 mm of travel), its first checkpoint
