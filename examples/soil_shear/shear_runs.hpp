@@ -154,7 +154,7 @@ struct load_record {
 /// The straw's spheres of a composite sample: their indices now, in the order of `ids` (the
 /// stable ids recorded before the shear), or every straw sphere in index order when ids is empty.
 inline std::vector<std::size_t> straw_indices(const tilth::soil_shear_rig& rig, const std::vector<std::uint32_t>& ids) {
-  const auto& p = const_cast<tilth::soil_shear_rig&>(rig).sim().particles();
+  const auto& p = rig.sim().particles();
   std::vector<std::size_t> out;
   if (ids.empty()) {
     for (std::size_t i = 0; i < p.size(); ++i)
@@ -322,12 +322,13 @@ inline json run_load(const tilth::soil_shear_setup& s, const fs::path& dir, bool
     for (const auto& b : sim.bodies()) kept.positions_before.push_back(b.position);
     if (rig.has_straw()) {
       kept.straw_bonds_before = rig.straw_bonds_intact();
-      for (std::size_t i : straw_indices(rig, {})) {
+      const std::vector<std::size_t> spheres = straw_indices(rig, {});
+      for (std::size_t i : spheres) {
         kept.straw_ids.push_back(sim.particles().id[i]);
         kept.straw_before.push_back(sim.particles().position[i]);
       }
       if (vtk) {
-        write_straw_vtk(dir / "straw_before.vtp", rig, straw_indices(rig, kept.straw_ids), {});
+        write_straw_vtk(dir / "straw_before.vtp", rig, spheres, {});
         tilth::io::write_vtk_bonds(dir / "straw_bonds_before.vtp", sim.particles(), straw_bonds(rig));
       }
     }
@@ -408,10 +409,7 @@ inline json run_load(const tilth::soil_shear_setup& s, const fs::path& dir, bool
     straw["piece_length_m"] = s.straw->piece.length;
     straw["spheres"] = rig.straw_spheres();
     straw["mass_kg"] = rig.straw_mass();
-    straw["mass_fraction"] =
-        rig.straw_mass() /
-        (rig.straw_mass() +
-         (rig.solid_fraction() * rig.area() * rig.lid_height() - rig.straw_volume()) * s.soil.density);
+    straw["mass_fraction"] = rig.straw_mass() / (rig.bulk_density() * rig.area() * rig.lid_height());
     straw["bonds_formed"] = rig.straw_bonds_formed();
     straw["bonds_intact_settled"] = kept.straw_bonds_settled;
     straw["bonds_intact_before_shear"] = kept.straw_bonds_before;

@@ -610,6 +610,7 @@ class soil_shear_rig {
   }
 
   [[nodiscard]] simulation_type& sim() noexcept { return *sim_; }
+  [[nodiscard]] const simulation_type& sim() const noexcept { return *sim_; }
   [[nodiscard]] const std::vector<soil_particle>& particles() const noexcept { return particles_; }
   [[nodiscard]] const soil_particle_maker& maker() const noexcept { return maker_; }
   /// The step of the preparation, the longest of the loaded phases.
